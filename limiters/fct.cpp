@@ -543,61 +543,180 @@ namespace {
 /// zalesak_limit on a chain (pair k = (k, k + 1), k = 0 .. n-2; flux k = A_{k+1/2}), the
 /// operations of the general pair-graph loops in the same order (so the results are bitwise
 /// the same: min and max are exact, and every sum P+/-_i receives its terms in the pair order,
-/// pair i-1's first, then pair i's), as streaming loops over the entries and interfaces
-/// instead of the indexed scatter of the general form. Zalesak (1979), Sec. III.
-template <bool kUnit>
+/// pair i-1's first, then pair i's). Zalesak (1979), Sec. III.
+///
+/// Streaming form, like the Boris-Book kernel above: the chain is cut into blocks of
+/// kZalesakBlock entries; per block one loop forms R+/- of its entries (and of the first entry
+/// of the next block) into L1-sized scratch, and a second one limits the block's fluxes in
+/// place. Memory traffic: u_low (and u_prev) read once, the fluxes read and written once.
+/// The flux A_{s-1} that entry s (first of a block) needs was overwritten by the previous
+/// block: it is kept in `tail` before. Both loops are branch-free so that they vectorise:
+/// R = Q / P is computed for every entry with P replaced by 1 where P = 0 (then selected
+/// away), and this file is compiled with -fno-trapping-math (limiters/CMakeLists.txt): without
+/// it GCC 12 keeps the selects as branches ("control flow in loop"), since an operation it
+/// would then run unconditionally could raise a floating-point flag. It changes no value (the
+/// flags are never read, no trap is enabled); tests/test_fct.cpp pins the bits. Measured (BM_ZalesakStep, N = 1e5, bench
+/// machine): 15 ns per entry with the former four whole-chain passes and data-dependent
+/// branches (mispredicted on rough data; 4 ns at N <= 1e4 where the predictor learnt the
+/// benchmark's repeated input), see studies/bench/RESULTS.md for the current figure.
+constexpr std::size_t kZalesakBlock = 1024;  // 3 scratch arrays of 8 KB (L1)
+
+/// R+/- = min(1, Q+/- / P+/-), 1 where P+/- = 0 (Zalesak 1979, eqs. of Sec. III), with
+/// Q+ = m (u_max - u_low) >= 0, Q- = m (u_min - u_low) <= 0.
+[[gnu::always_inline]] inline void zalesak_r(double mi, double hi, double lo, double ul, double pp,
+                                             double pm, double& rp, double& rm) {
+  const double qp = mi * (hi - ul);
+  const double qm = mi * (lo - ul);
+  // The divisions run unconditionally, by 1 where P = 0 (see above), then are selected.
+  const double rp_all = std::min(1.0, qp / (pp > 0.0 ? pp : 1.0));
+  const double rm_all = std::min(1.0, qm / (pm < 0.0 ? pm : -1.0));
+  rp = pp > 0.0 ? rp_all : 1.0;
+  rm = pm < 0.0 ? rm_all : 1.0;
+}
+
+template <bool kUnit, bool kPrev>
+[[gnu::always_inline]] inline void zalesak_chain_body(std::span<const double> u_low,
+                                                      std::span<const double> u_prev,
+                                                      std::span<const double> mass,
+                                                      std::span<double> flux,
+                                                      ZalesakWorkspace& work,
+                                                      const ZalesakOptions& options) {
+  using idx = std::ptrdiff_t;
+  const idx n = static_cast<idx>(u_low.size()), nf = n - 1;
+  const double* __restrict ul = u_low.data();
+  const double* __restrict upv = kPrev ? u_prev.data() : nullptr;
+  const double* __restrict ms = kUnit ? nullptr : mass.data();
+  double* __restrict a = flux.data();
+  const bool prelimit = options.prelimit;
+  // An entry's own extremes max/min(u_low, u_prev) (Zalesak's u^a bounds include u^n).
+  const auto own_hi = [&](idx i) {
+    if constexpr (kPrev) {
+      return std::max(ul[i], upv[i]);
+    } else {
+      return ul[i];
+    }
+  };
+  const auto own_lo = [&](idx i) {
+    if constexpr (kPrev) {
+      return std::min(ul[i], upv[i]);
+    } else {
+      return ul[i];
+    }
+  };
+  const auto m = [&](idx i) {
+    if constexpr (kUnit) {
+      (void)i;
+      return 1.0;
+    } else {
+      return ms[i];
+    }
+  };
+  // Prelimiting: +A into i while u_low_{i+1} > u_low_i is diffusive (as the general form).
+  const auto pre = [&](idx k) {
+    const double f = a[k];
+    return prelimit && f * (ul[k + 1] - ul[k]) > 0.0 ? 0.0 : f;
+  };
+  double tail = 0.0;  // A_{s-1} as the limiter read it (prelimited, not yet limited)
+  for (idx s = 0; s < n; s += static_cast<idx>(kZalesakBlock)) {
+    const idx e = std::min(n, s + static_cast<idx>(kZalesakBlock));
+    const idx r1 = std::min(n, e + 1);    // R+/- of entries [s, r1)
+    const idx kf1 = std::min(r1, nf);     // fluxes read: [s - 1, kf1)
+    const idx kl1 = std::min(e, nf);      // fluxes limited and written: [s, kl1)
+    // Block-local arrays: local index = global index - s + 1 (af[0] is A_{s-1}).
+    double* __restrict af = work.p_plus.data() - s + 1;
+    double* __restrict rp = work.r_plus.data() - s + 1;
+    double* __restrict rm = work.r_minus.data() - s + 1;
+    if (s > 0) af[s - 1] = tail;
+    if (prelimit) {
+      for (idx k = s; k < kf1; ++k) af[k] = pre(k);
+    } else {
+      for (idx k = s; k < kf1; ++k) af[k] = a[k];
+    }
+    // Per entry: bounds over i-1, i, i+1; P+/- from pair i-1 (i is its j: -A) then pair i
+    // (+A); then R+/-. Entry 0 has pair 0 only, entry n-1 pair n-2 only.
+    idx i0 = s;
+    if (s == 0) {
+      zalesak_r(m(0), std::max(own_hi(0), own_hi(1)), std::min(own_lo(0), own_lo(1)), ul[0],
+                0.0 + std::max(0.0, af[0]), 0.0 + std::min(0.0, af[0]), rp[0], rm[0]);
+      i0 = 1;
+    }
+    const idx i1 = std::min(r1, nf);
+    for (idx i = i0; i < i1; ++i) {
+      const double hi = std::max(std::max(own_hi(i), own_hi(i - 1)), own_hi(i + 1));
+      const double lo = std::min(std::min(own_lo(i), own_lo(i - 1)), own_lo(i + 1));
+      const double pp = (0.0 + std::max(0.0, -af[i - 1])) + std::max(0.0, af[i]);
+      const double pm = (0.0 + std::min(0.0, -af[i - 1])) + std::min(0.0, af[i]);
+      zalesak_r(m(i), hi, lo, ul[i], pp, pm, rp[i], rm[i]);
+    }
+    if (r1 == n) {
+      zalesak_r(m(nf), std::max(own_hi(nf), own_hi(nf - 1)), std::min(own_lo(nf), own_lo(nf - 1)),
+                ul[nf], 0.0 + std::max(0.0, -af[nf - 1]), 0.0 + std::min(0.0, -af[nf - 1]),
+                rp[nf], rm[nf]);
+    }
+    if (kl1 > s) tail = af[kl1 - 1];
+    // C_k = min(R+_k, R-_{k+1}) for A > 0, min(R-_k, R+_{k+1}) for A < 0 (A = 0 stays 0).
+    // Written as selects of the operands, not of two min calls, so that the loop has no
+    // branches on the data (same operation, same bits).
+    for (idx k = s; k < kl1; ++k) {
+      const double f = af[k];
+      const bool up = f > 0.0;
+      const double rp0 = rp[k], rm0 = rm[k], rp1 = rp[k + 1], rm1 = rm[k + 1];
+      const double cf = std::min(up ? rp0 : rm0, up ? rm1 : rp1) * f;
+      a[k] = f != 0.0 ? cf : f;
+    }
+  }
+}
+
+// Compiled for the x86-64 baseline and for AVX2 without FMA, chosen at run time, as the
+// Boris-Book kernel (same bits: the target adds wider vectors, no new arithmetic).
+template <bool kUnit, bool kPrev>
+void zalesak_chain_base(std::span<const double> u_low, std::span<const double> u_prev,
+                        std::span<const double> mass, std::span<double> flux,
+                        ZalesakWorkspace& work, const ZalesakOptions& options) {
+  zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+}
+
+#ifdef FCTLAB_FCT_AVX2
+template <bool kUnit, bool kPrev>
+[[gnu::target("avx2")]] void zalesak_chain_avx2(std::span<const double> u_low,
+                                                std::span<const double> u_prev,
+                                                std::span<const double> mass,
+                                                std::span<double> flux, ZalesakWorkspace& work,
+                                                const ZalesakOptions& options) {
+  zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+}
+#endif
+
+template <bool kUnit, bool kPrev>
+void zalesak_chain_dispatch(std::span<const double> u_low, std::span<const double> u_prev,
+                            std::span<const double> mass, std::span<double> flux,
+                            ZalesakWorkspace& work, const ZalesakOptions& options) {
+#ifdef FCTLAB_FCT_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) {
+    zalesak_chain_avx2<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+    return;
+  }
+#endif
+  zalesak_chain_base<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+}
+
+/// The chain kernel for the given masses / u_prev (n >= 2); sizes its block scratch.
 void zalesak_chain(std::span<const double> u_low, std::span<const double> u_prev,
                    std::span<const double> mass, std::span<double> flux, ZalesakWorkspace& work,
                    const ZalesakOptions& options) {
-  const std::size_t n = u_low.size(), nf = n - 1;
-  const double* __restrict ul = u_low.data();
-  double* __restrict a = flux.data();
-  double* __restrict own_hi = work.u_max.data();  // max(u_low, u_prev) of the entry itself
-  double* __restrict own_lo = work.u_min.data();
-  double* __restrict r_plus = work.r_plus.data();
-  double* __restrict r_minus = work.r_minus.data();
-  if (u_prev.empty()) {
-    std::copy(ul, ul + n, own_hi);
-    std::copy(ul, ul + n, own_lo);
-  } else {
-    const double* __restrict up = u_prev.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      own_hi[i] = std::max(ul[i], up[i]);
-      own_lo[i] = std::min(ul[i], up[i]);
+  const std::size_t cap = std::min(u_low.size(), kZalesakBlock) + 2;
+  for (auto* v : {&work.p_plus, &work.r_plus, &work.r_minus}) grow(*v, cap);
+  if (mass.empty()) {
+    if (u_prev.empty()) {
+      zalesak_chain_dispatch<true, false>(u_low, u_prev, mass, flux, work, options);
+    } else {
+      zalesak_chain_dispatch<true, true>(u_low, u_prev, mass, flux, work, options);
     }
-  }
-  // Prelimiting: +A into i while u_low_{i+1} > u_low_i is diffusive (as the general form).
-  if (options.prelimit) {
-    for (std::size_t k = 0; k < nf; ++k) a[k] = a[k] * (ul[k + 1] - ul[k]) > 0.0 ? 0.0 : a[k];
-  }
-  // Per entry: bounds over i-1, i, i+1; P+/- from pair i-1 (i is its j: -A) then pair i (+A);
-  // Q+/- = m (u_max - u_low), Q-; R+/- = min(1, Q / P), 1 where P = 0.
-  const auto entry = [&](std::size_t i, double hi, double lo, double pp, double pm) {
-    const double mi = kUnit ? 1.0 : mass[i];
-    const double qp = mi * (hi - ul[i]);
-    const double qm = mi * (lo - ul[i]);
-    r_plus[i] = pp > 0.0 ? std::min(1.0, qp / pp) : 1.0;
-    r_minus[i] = pm < 0.0 ? std::min(1.0, qm / pm) : 1.0;
-  };
-  // Entry 0 (pair 0 only) and entry n-1 (pair n-2 only).
-  entry(0, std::max(own_hi[0], own_hi[1]), std::min(own_lo[0], own_lo[1]),
-        0.0 + std::max(0.0, a[0]), 0.0 + std::min(0.0, a[0]));
-  for (std::size_t i = 1; i < nf; ++i) {
-    const double hi = std::max(std::max(own_hi[i], own_hi[i - 1]), own_hi[i + 1]);
-    const double lo = std::min(std::min(own_lo[i], own_lo[i - 1]), own_lo[i + 1]);
-    const double pp = (0.0 + std::max(0.0, -a[i - 1])) + std::max(0.0, a[i]);
-    const double pm = (0.0 + std::min(0.0, -a[i - 1])) + std::min(0.0, a[i]);
-    entry(i, hi, lo, pp, pm);
-  }
-  entry(nf, std::max(own_hi[nf], own_hi[nf - 1]), std::min(own_lo[nf], own_lo[nf - 1]),
-        0.0 + std::max(0.0, -a[nf - 1]), 0.0 + std::min(0.0, -a[nf - 1]));
-  // C_k = min(R+_k, R-_{k+1}) for A > 0, min(R-_k, R+_{k+1}) for A < 0 (A = 0 stays 0).
-  // Written as selects of the operands, not of two min calls, so that the loop has no
-  // branches on the data (same operation, same bits).
-  for (std::size_t k = 0; k < nf; ++k) {
-    const bool up = a[k] > 0.0;
-    const double c = std::min(up ? r_plus[k] : r_minus[k], up ? r_minus[k + 1] : r_plus[k + 1]);
-    a[k] = a[k] != 0.0 ? c * a[k] : a[k];
+  } else if (u_prev.empty()) {
+    zalesak_chain_dispatch<false, false>(u_low, u_prev, mass, flux, work, options);
+  } else {
+    zalesak_chain_dispatch<false, true>(u_low, u_prev, mass, flux, work, options);
   }
 }
 
@@ -617,23 +736,20 @@ void zalesak_limit(std::span<const Pair> pairs, std::span<const double> u_low,
           "zalesak_limit: u_prev must be empty or match u_low");
   require(mass.empty() || mass.size() == n, "zalesak_limit: mass must be empty or match u_low");
   require(flux.size() == pairs.size(), "zalesak_limit: one flux per pair");
+  // A chain (pair p = (p, p + 1), the FD, FV and SPH particle-order chains; its indices are
+  // in range by construction): the same arithmetic in streaming loops without indexed
+  // scatter (zalesak_chain above), with block-sized scratch only.
+  bool chain = n >= 2 && pairs.size() == n - 1;
+  for (std::size_t p = 0; chain && p < pairs.size(); ++p) chain = pairs[p].i == p && pairs[p].j == p + 1;
+  if (chain) {
+    zalesak_chain(u_low, u_prev, mass, flux, work, options);
+    return;
+  }
   for (const Pair& p : pairs) require(p.i < n && p.j < n, "zalesak_limit: pair index out of range");
 
   for (auto* a : {&work.p_plus, &work.p_minus, &work.q_plus, &work.q_minus, &work.r_plus,
                   &work.r_minus, &work.u_max, &work.u_min})
     grow(*a, n);
-  // A chain (pair p = (p, p + 1), the FD, FV and SPH particle-order chains): the same
-  // arithmetic in streaming loops without indexed scatter (zalesak_chain below).
-  bool chain = n >= 2 && pairs.size() == n - 1;
-  for (std::size_t p = 0; chain && p < pairs.size(); ++p) chain = pairs[p].i == p && pairs[p].j == p + 1;
-  if (chain) {
-    if (mass.empty()) {
-      zalesak_chain<true>(u_low, u_prev, mass, flux, work, options);
-    } else {
-      zalesak_chain<false>(u_low, u_prev, mass, flux, work, options);
-    }
-    return;
-  }
   double* p_plus = work.p_plus.data();
   double* p_minus = work.p_minus.data();
   double* q_plus = work.q_plus.data();

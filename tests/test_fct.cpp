@@ -533,7 +533,14 @@ TEST(FctWorkspaceTest, NoReallocationInSteadyState) {
     const auto m = make_masses(Masses::unequal, 100, rng);
     auto vn = random_values(rng, 100, 0.0, 1.0);
     auto v = random_values(rng, 100, 0.0, 1.0);
+    // Warm-up: one call of each form sizes the workspace (the closed chain and the ring take
+    // different Zalesak paths, which size different scratch arrays).
     fct_correct(vn, v, m, 0.3, o, w);
+    {
+      std::vector<double> vs(v.begin(), v.begin() + 50), vns(vn.begin(), vn.begin() + 50),
+          ms(m.begin(), m.begin() + 50);
+      fct_correct_periodic(vns, vs, ms, 0.3, o, w);
+    }
     auto pointers = [&] {
       return std::vector<const void*>{w.diffused.data(),
                                       w.flux.data(),
@@ -650,8 +657,11 @@ TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraph) {
   // pair-graph path. Both must give the same bits, with and without masses, u_prev and
   // prelimiting, including fluxes of exactly zero.
   std::mt19937_64 rng(77);
-  for (int trial = 0; trial < 48; ++trial) {
-    const std::size_t n = 2 + static_cast<std::size_t>(trial) * 7;
+  // Sizes up to 331, then sizes around the chain kernel's block length (1024 entries) and
+  // several blocks, so that the carried flux of the block boundary is exercised.
+  const std::size_t big[] = {1023, 1024, 1025, 1026, 2048, 2049, 3000, 5000};
+  for (int trial = 0; trial < 56; ++trial) {
+    const std::size_t n = trial < 48 ? 2 + static_cast<std::size_t>(trial) * 7 : big[trial - 48];
     std::vector<Pair> chain(n - 1);
     for (std::size_t k = 0; k + 1 < n; ++k)
       chain[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)};
