@@ -6,6 +6,7 @@
 #include "limiters/fct.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -198,23 +199,32 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
 // ---- the streaming form of the closed chain (Boris-Book family) --------------------------
 //
 // The same arithmetic as correct_chain above, entry by entry and operation by operation (so
-// the results are bitwise identical; tests/test_fct.cpp pins them), reorganised for speed:
-// correct_chain makes six passes over n-sized scratch arrays (m_half, two flux passes,
-// V-bar, Delta, F^c) plus the final one, i.e. about 13 arrays of n doubles streamed through
-// memory. Here the chain is cut into blocks of kBlock entries; each block computes its
-// fluxes, V-bar, Delta and F^c into L1-sized scratch (with a halo of kHalo entries on either
-// side, recomputed by both neighbouring blocks) in simple loops that the compiler
-// vectorises, and writes V^{n+1} of its entries. Memory traffic is the minimum: V^n and V~
-// read once, V^{n+1} written once (and the masses read once when given). The halo needs
-// the transported V~ of the last entries of the previous block, which that block has already
+// the results are bitwise identical; tests/test_fct.cpp, FctStreaming, compares every option
+// set against fct_correct_reference), reorganised for speed: correct_chain makes six passes
+// over n-sized scratch arrays (m_half, two flux passes, V-bar, Delta, F^c) plus the final
+// one, i.e. about 13 arrays of n doubles streamed through memory. Here the chain is cut into
+// blocks of kBlock entries, and each block makes three loops:
+//   A. V-bar of the block and its halo (eqs. 6-7, the diffusive fluxes formed in registers);
+//   B. F^c of its interfaces (eqs. 8-9 or 11: the antidiffusive flux and the five Deltas
+//      formed in registers from V~ and V-bar);
+//   C. V^{n+1} of its entries (eq. 10), written over V~.
+// Only V-bar and F^c are stored, in L1-sized scratch; a flux or a Delta is recomputed by
+// the loop that needs it (the same operation on the same operands: the same bits), since
+// the kernel is limited by its stores, not its arithmetic (perf on the bench machine: the
+// stores of the former six per-block arrays were its hottest instructions). Memory traffic
+// is the minimum: V^n and V~ read once, V^{n+1} written once (and the masses read once when
+// given). The halo (kHalo entries on either side, recomputed by both neighbouring blocks)
+// needs V~ of the last entries of the previous block, which that block has already
 // overwritten with V^{n+1}: it keeps them in `tail` before writing.
-// Only the first and last two interfaces of the chain (where the end rule applies) take the
-// general per-interface code; every other interface takes the branch-free one.
+// Only the first and last two interfaces of the chain (where the end rule applies) and the
+// halo before the block take the general per-entry code; everything else is branch-free.
 
-constexpr std::size_t kBlock = 512;  // entries per block: 6 scratch arrays of ~4 KB (L1)
+constexpr std::size_t kBlock = 512;  // entries per block: 2 scratch arrays of ~4 KB (L1)
 constexpr std::size_t kHalo = 8;     // >= 5 = the reach of eq. 11 through V-bar and eq. 6
 
-/// Paper eqs. 9, 11 on the interior interfaces [k0, k1) of a block, where every Delta exists:
+/// Paper eqs. 8-9, 11 on interior interfaces [k0, k1) of a block, where every Delta exists
+/// and W = V~ (phoenical) or V-bar (explicit) is at w[k], w[k + 1]:
+/// F_k = eta2 m_{k+1/2} (W_{k+1} - W_k) (eq. 8), Delta_j = V-bar_{j+1} - V-bar_j (eq. 9),
 /// F^c_k = S max[0, min(|F_k|, S m Delta_{k-1}, S m Delta_{k+1}, ...)]. The option flags are
 /// template parameters so that the loop has no control flow and vectorises; with them as
 /// run-time tests inside the loop GCC 12 left the widened instances scalar and branchy
@@ -223,33 +233,34 @@ constexpr std::size_t kHalo = 8;     // >= 5 = the reach of eq. 11 through V-bar
 /// correct_closed_streaming and as correct_chain, so the results are bitwise the same.
 template <bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit>
 [[gnu::always_inline]] inline void limit_interior(std::ptrdiff_t k0, std::ptrdiff_t k1,
-                                                  const double* __restrict fl,
-                                                  const double* __restrict dl,
+                                                  double eta2, const double* __restrict w,
+                                                  const double* __restrict vb,
                                                   const double* __restrict ms,
-                                                  const double* __restrict mh,
                                                   double* __restrict fc) {
   for (std::ptrdiff_t k = k0; k < k1; ++k) {
-    const double f = fl[k];
-    const double d0 = dl[k];
+    const double mhk = kUnit ? 1.0 : std::min(ms[k], ms[k + 1]);  // m_{k+1/2}
+    const double f = kUnit ? eta2 * (w[k + 1] - w[k]) : eta2 * mhk * (w[k + 1] - w[k]);
+    const double d0 = vb[k + 1] - vb[k];
+    const double dm1 = vb[k] - vb[k - 1], dp1 = vb[k + 2] - vb[k + 1];
     const double sg = (kSignFromDiffused ? d0 : f) >= 0.0 ? 1.0 : -1.0;
     double bound = std::abs(f);
     if constexpr (kUnit) {
-      (void)ms, (void)mh;
-      bound = std::min(bound, sg * dl[k - 1]);
-      bound = std::min(bound, sg * dl[k + 1]);
+      (void)mhk;
+      bound = std::min(bound, sg * dm1);
+      bound = std::min(bound, sg * dp1);
       if constexpr (kWidened) {
         bound = std::min(bound, sg * d0);
-        bound = std::min(bound, sg * dl[k - 2]);
-        bound = std::min(bound, sg * dl[k + 2]);
+        bound = std::min(bound, sg * (vb[k - 1] - vb[k - 2]));
+        bound = std::min(bound, sg * (vb[k + 3] - vb[k + 2]));
       }
     } else {
       const double s_lo = sg * ms[k], s_hi = sg * ms[k + 1];
-      bound = std::min(bound, s_lo * dl[k - 1]);
-      bound = std::min(bound, s_hi * dl[k + 1]);
+      bound = std::min(bound, s_lo * dm1);
+      bound = std::min(bound, s_hi * dp1);
       if constexpr (kWidened) {
-        bound = std::min(bound, sg * mh[k] * d0);
-        bound = std::min(bound, s_lo * dl[k - 2]);
-        bound = std::min(bound, s_hi * dl[k + 2]);
+        bound = std::min(bound, sg * mhk * d0);
+        bound = std::min(bound, s_lo * (vb[k - 1] - vb[k - 2]));
+        bound = std::min(bound, s_hi * (vb[k + 3] - vb[k + 2]));
       }
     }
     const double c = sg * std::max(0.0, bound);
@@ -268,9 +279,17 @@ template <bool kUnit, bool kWidened>
   using idx = std::ptrdiff_t;
   const idx n = static_cast<idx>(v.size());
   const idx nf = n - 1;  // closed chain: interfaces 0 .. n-2
-  const std::size_t cap = std::min(v.size(), kBlock) + 2 * kHalo;
-  for (auto* a : {&work.c, &work.flux, &work.diffused, &work.a, &work.b, &work.limited})
-    grow(*a, cap);
+  // Scratch starts on a 64-byte boundary (+ 8 doubles of slack): the block's vector loops
+  // then load and store whole cache lines.
+  const std::size_t cap = std::min(v.size(), kBlock) + 2 * kHalo + 8;
+  grow(work.diffused, cap);
+  grow(work.limited, cap);
+  const auto aligned = [](std::vector<double>& a) {
+    const auto addr = reinterpret_cast<std::uintptr_t>(a.data());
+    return a.data() + ((64 - addr % 64) % 64) / sizeof(double);
+  };
+  double* const vbar_base = aligned(work.diffused);
+  double* const fc_base = aligned(work.limited);
   const bool phoenical = options.form == FctForm::phoenical;
   const bool sign_from_diffused = options.sign_from_diffused;
   const bool prelimit = options.prelimit;
@@ -287,102 +306,105 @@ template <bool kUnit, bool kWidened>
                        options.sign_from_diffused || options.form == FctForm::explicit_;
   const bool open = options.open_ends;
 #endif
+  const auto m = [&](idx i) {
+    if constexpr (kUnit) {
+      (void)i;
+      return 1.0;
+    } else {
+      return ms[i];
+    }
+  };
+  // m_{k+1/2} = min(m_k, m_{k+1}) (fct.hpp, "Masses").
+  const auto mh = [&](idx k) {
+    if constexpr (kUnit) {
+      (void)k;
+      return 1.0;
+    } else {
+      return std::min(ms[k], ms[k + 1]);
+    }
+  };
+  // Paper eq. 6: F_k = eta1 m_{k+1/2} (V^n_{k+1} - V^n_k); 0 outside the chain (what
+  // left_of/right_of return in correct_chain).
+  const auto diffusive = [&](idx k) {
+    if (k < 0 || k >= nf) return 0.0;
+    if constexpr (kUnit) {
+      return eta1 * (vo[k + 1] - vo[k]);
+    } else {
+      return eta1 * mh(k) * (vo[k + 1] - vo[k]);
+    }
+  };
 
   for (idx s = 0; s < n; s += static_cast<idx>(kBlock)) {
     const idx e = std::min(n, s + static_cast<idx>(kBlock));
     // Ranges (global indices), each clipped to the chain: F^c on [kc0, kc1), Delta on
-    // [kd0, kd1), V-bar and V~ on [iv0, iv1), the diffusive fluxes on [iv0 - 1, iv1) with
-    // the missing end interfaces as 0 (what left_of/right_of return in correct_chain).
+    // [kd0, kd1), V-bar on [iv0, iv1).
     const idx kc0 = std::max<idx>(s - 1, 0), kc1 = std::min(e, nf);
     const idx kd0 = std::max<idx>(kc0 - 2, 0), kd1 = std::min(kc1 + 2, nf);
     const idx iv0 = kd0, iv1 = std::min(kd1 + 1, n);
     // Block-local arrays: local index = global index - s + kHalo.
     const idx off = static_cast<idx>(kHalo) - s;
-    double* __restrict vt = work.c.data() + off;          // V~
-    double* __restrict fl = work.flux.data() + off;       // eq. 6, then eq. 8 fluxes
-    double* __restrict vbar = work.diffused.data() + off;  // eq. 7
-    double* __restrict dl = work.a.data() + off;          // Delta (eq. 9)
-    double* __restrict mh = work.b.data() + off;          // m_{k+1/2}
-    double* __restrict fc = work.limited.data() + off;    // F^c (eqs. 9, 11)
-    const auto m = [&](idx i) {
+    double* __restrict vbar = vbar_base + off;  // eq. 7
+    double* __restrict fc = fc_base + off;      // F^c (eqs. 9, 11)
+    // V~_i: from the block's input, or for the halo before it, from tail.
+    const auto vt = [&](idx i) { return i < s ? tail[i - (s - static_cast<idx>(kHalo))] : vv[i]; };
+
+    // A. Paper eq. 7: V-bar_i = V~_i + (F_i - F_{i-1}) / m_i. Branch-free where both fluxes
+    // exist and V~ is the block's own (entries max(s, 1) .. nf-1).
+    const idx ia0 = std::min(std::max({iv0, s, idx{1}}), iv1);
+    const idx ia1 = std::max(ia0, std::min(iv1, nf));
+    const auto vbar_one = [&](idx i) {
       if constexpr (kUnit) {
-        (void)i;
-        return 1.0;
+        return vt(i) + (diffusive(i) - diffusive(i - 1));
       } else {
-        return ms[i];
+        return vt(i) + (diffusive(i) - diffusive(i - 1)) / ms[i];
       }
     };
+    for (idx i = iv0; i < ia0; ++i) vbar[i] = vbar_one(i);
+    for (idx i = ia0; i < ia1; ++i) {
+      if constexpr (kUnit) {
+        vbar[i] = vv[i] + (eta1 * (vo[i + 1] - vo[i]) - eta1 * (vo[i] - vo[i - 1]));
+      } else {
+        vbar[i] = vv[i] + (eta1 * std::min(ms[i], ms[i + 1]) * (vo[i + 1] - vo[i]) -
+                           eta1 * std::min(ms[i - 1], ms[i]) * (vo[i] - vo[i - 1])) /
+                              ms[i];
+      }
+    }
+    for (idx i = ia1; i < iv1; ++i) vbar[i] = vbar_one(i);
 
-    // V~ of the block and its halo (the part before s from tail).
-    for (idx i = iv0; i < std::min(s, iv1); ++i) vt[i] = tail[i - (s - static_cast<idx>(kHalo))];
-    for (idx i = std::max(s, iv0); i < iv1; ++i) vt[i] = vv[i];
-    // Interface masses m_{k+1/2} = min(m_k, m_{k+1}).
-    const idx kf0 = std::max<idx>(iv0 - 1, 0), kf1 = std::min(iv1, nf);
-    if constexpr (!kUnit) {
-      for (idx k = kf0; k < kf1; ++k) mh[k] = std::min(ms[k], ms[k + 1]);
-    }
-    // Paper eq. 6: F_k = eta1 m_{k+1/2} (V^n_{k+1} - V^n_k); 0 outside the chain.
-    for (idx k = iv0 - 1; k < kf0; ++k) fl[k] = 0.0;
-    for (idx k = kf0; k < kf1; ++k) {
-      if constexpr (kUnit) {
-        fl[k] = eta1 * (vo[k + 1] - vo[k]);
-      } else {
-        fl[k] = eta1 * mh[k] * (vo[k + 1] - vo[k]);
-      }
-    }
-    for (idx k = kf1; k < iv1; ++k) fl[k] = 0.0;
-    // Paper eq. 7: V-bar_i = V~_i + (F_i - F_{i-1}) / m_i.
-    for (idx i = iv0; i < iv1; ++i) {
-      if constexpr (kUnit) {
-        vbar[i] = vt[i] + (fl[i] - fl[i - 1]);
-      } else {
-        vbar[i] = vt[i] + (fl[i] - fl[i - 1]) / ms[i];
-      }
-    }
-    // Paper eq. 8: antidiffusive fluxes from W = V~ (phoenical) or V-bar (explicit).
-    const double* __restrict w = phoenical ? vt : vbar;
-    for (idx k = kc0; k < kc1; ++k) {
-      if constexpr (kUnit) {
-        fl[k] = eta2 * (w[k + 1] - w[k]);
-      } else {
-        fl[k] = eta2 * mh[k] * (w[k + 1] - w[k]);
-      }
-    }
-    // Paper eq. 9: Delta_k = V-bar_{k+1} - V-bar_k.
-    for (idx k = kd0; k < kd1; ++k) dl[k] = vbar[k + 1] - vbar[k];
-
-    // Paper eqs. 9, 11: F^c_k = S max[0, min(|F_k|, S Delta_{k-1}, S Delta_{k+1}, ...)].
+    // B. Paper eqs. 8, 9, 11: F^c_k = S max[0, min(|F_k|, S Delta_{k-1}, S Delta_{k+1}, ...)].
     // The general form, with the end rule (fct.hpp, "Chain ends"), as in correct_chain.
+    const auto dl = [&](idx j) { return vbar[j + 1] - vbar[j]; };  // Delta_j (eq. 9)
     const auto limit_one = [&](idx k) {
-      const double f = fl[k];
-      const double sg = (sign_from_diffused ? dl[k] : f) >= 0.0 ? 1.0 : -1.0;
-      if (prelimit && f * dl[k] < 0.0) return 0.0;
+      const double wk1 = phoenical ? vt(k + 1) : vbar[k + 1], wk = phoenical ? vt(k) : vbar[k];
+      const double f = kUnit ? eta2 * (wk1 - wk) : eta2 * mh(k) * (wk1 - wk);  // eq. 8
+      const double sg = (sign_from_diffused ? dl(k) : f) >= 0.0 ? 1.0 : -1.0;
+      if (prelimit && f * dl(k) < 0.0) return 0.0;
       const double m_lo = m(k), m_hi = m(k + 1);
       double bound = std::abs(f);
-      bound = std::min(bound, k - 1 >= 0 ? sg * m_lo * dl[k - 1] : missing);
-      bound = std::min(bound, k + 1 < nf ? sg * m_hi * dl[k + 1] : missing);
+      bound = std::min(bound, k - 1 >= 0 ? sg * m_lo * dl(k - 1) : missing);
+      bound = std::min(bound, k + 1 < nf ? sg * m_hi * dl(k + 1) : missing);
       if constexpr (kWidened) {
-        const double mhk = kUnit ? 1.0 : mh[k];
-        bound = std::min(bound, sg * mhk * dl[k]);
-        if (k - 2 >= 0) bound = std::min(bound, sg * m_lo * dl[k - 2]);
-        if (k + 2 < nf) bound = std::min(bound, sg * m_hi * dl[k + 2]);
+        bound = std::min(bound, sg * mh(k) * dl(k));
+        if (k - 2 >= 0) bound = std::min(bound, sg * m_lo * dl(k - 2));
+        if (k + 2 < nf) bound = std::min(bound, sg * m_hi * dl(k + 2));
       }
       return sg * std::max(0.0, bound);
     };
-    // Interior interfaces 2 .. nf-3: every Delta exists; branch-free (vectorised).
-    const idx ki0 = std::min(std::max<idx>(kc0, 2), kc1);
+    // Interior interfaces max(2, s) .. nf-3: every Delta exists and V~ is the block's own.
+    const idx ki0 = std::min(std::max({kc0, s, idx{2}}), kc1);
     const idx ki1 = std::max(ki0, std::min(kc1, nf - 2));
     for (idx k = kc0; k < ki0; ++k) fc[k] = limit_one(k);
+    const double* __restrict w = phoenical ? vv : vbar;
     if (sign_from_diffused) {
       if (prelimit) {
-        limit_interior<kUnit, kWidened, true, true>(ki0, ki1, fl, dl, ms, mh, fc);
+        limit_interior<kUnit, kWidened, true, true>(ki0, ki1, eta2, w, vbar, ms, fc);
       } else {
-        limit_interior<kUnit, kWidened, true, false>(ki0, ki1, fl, dl, ms, mh, fc);
+        limit_interior<kUnit, kWidened, true, false>(ki0, ki1, eta2, w, vbar, ms, fc);
       }
     } else if (prelimit) {
-      limit_interior<kUnit, kWidened, false, true>(ki0, ki1, fl, dl, ms, mh, fc);
+      limit_interior<kUnit, kWidened, false, true>(ki0, ki1, eta2, w, vbar, ms, fc);
     } else {
-      limit_interior<kUnit, kWidened, false, false>(ki0, ki1, fl, dl, ms, mh, fc);
+      limit_interior<kUnit, kWidened, false, false>(ki0, ki1, eta2, w, vbar, ms, fc);
     }
     for (idx k = ki1; k < kc1; ++k) fc[k] = limit_one(k);
     // No flux crosses the chain ends.
@@ -391,15 +413,16 @@ template <bool kUnit, bool kWidened>
 
 #ifdef FCTLAB_CHECK_INVARIANTS
     for (idx i = s; i < e; ++i) {
-      before += m(i) * vt[i];
-      scale += std::abs(m(i) * vt[i]) + std::abs(m(i) * vbar[i]);
+      before += m(i) * vv[i];
+      scale += std::abs(m(i) * vv[i]) + std::abs(m(i) * vbar[i]);
     }
 #endif
-    // The next block's halo needs this block's V~, about to be overwritten.
+    // The next block's halo needs this block's V~, about to be overwritten (a block that is
+    // not the last has kBlock >= kHalo entries).
     if (e < n) {
-      for (idx i = 0; i < static_cast<idx>(kHalo); ++i) tail[i] = vt[e - static_cast<idx>(kHalo) + i];
+      for (idx i = 0; i < static_cast<idx>(kHalo); ++i) tail[i] = vv[e - static_cast<idx>(kHalo) + i];
     }
-    // Paper eq. 10: V^{n+1}_i = V-bar_i - (F^c_i - F^c_{i-1}) / m_i.
+    // C. Paper eq. 10: V^{n+1}_i = V-bar_i - (F^c_i - F^c_{i-1}) / m_i.
     for (idx i = s; i < e; ++i) {
       if constexpr (kUnit) {
         vv[i] = vbar[i] - (fc[i] - fc[i - 1]);
@@ -429,14 +452,51 @@ template <bool kUnit, bool kWidened>
 #endif
 }
 
-// The streaming kernel compiled twice: for the x86-64 baseline (SSE2) and with AVX2, chosen at
-// run time. AVX2 without FMA on purpose: the target adds wider vectors only, no new
-// arithmetic, so every operation (add, subtract, multiply, divide, min, max, compare,
-// select) rounds exactly as the baseline code and the results are bitwise the same; with
-// "fma" (or avx512f, which includes it) GCC would contract a * b + c (its default for C++ is
-// -ffp-contract=fast) and change the round-off. Measured on the bench machine (AMD EPYC,
-// Boris-Book, N = 1e5, a loop of fct_correct calls): 2.9 ns per entry compiled for the
-// baseline, 1.7 for AVX2, the same bits out; BM_FctStep in studies/bench/RESULTS.md.
+// ---- instruction-set variants ----------------------------------------------------------
+//
+// The streaming kernels are compiled three times: for the x86-64 baseline (SSE2), with AVX2,
+// and with AVX-512 (F, VL, DQ), chosen at run time (current_isa(); fct_kernel_isa in
+// fct.hpp). The targets add wider vectors only, no new arithmetic: this file is compiled
+// with -ffp-contract=off (limiters/CMakeLists.txt), so no a * b + c becomes a fused
+// multiply-add (GCC's default for C++ is -ffp-contract=fast, and avx512f brings FMA), and
+// every operation (add, subtract, multiply, divide, min, max, compare, select) rounds
+// exactly as in the baseline code: the results are bitwise the same on every variant
+// (tests/test_fct.cpp runs its bitwise tests on each one the machine has). Measured on the
+// bench machine (AMD EPYC, BM_FctStep, N = 1e5): 2.9 ns per entry for the baseline and 1.7
+// for AVX2 with the former six-array block; with the present three-loop block 1.0 (AVX2)
+// and 0.8-0.9 (AVX-512); studies/bench/RESULTS.md has the current figures.
+enum class Isa { baseline, avx2, avx512 };
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define FCTLAB_FCT_X86 1
+#endif
+
+bool isa_supported(Isa isa) {
+#ifdef FCTLAB_FCT_X86
+  switch (isa) {
+    case Isa::baseline:
+      return true;
+    case Isa::avx2:
+      return __builtin_cpu_supports("avx2");
+    case Isa::avx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512dq");
+  }
+  return false;
+#else
+  return isa == Isa::baseline;
+#endif
+}
+
+std::atomic<Isa>& isa_choice() {
+  static std::atomic<Isa> choice{isa_supported(Isa::avx512) ? Isa::avx512
+                                 : isa_supported(Isa::avx2) ? Isa::avx2
+                                                            : Isa::baseline};
+  return choice;
+}
+
+Isa current_isa() { return isa_choice().load(std::memory_order_relaxed); }
+
 template <bool kUnit, bool kWidened>
 void correct_closed_streaming_base(std::span<const double> v_old, std::span<double> v,
                                    std::span<const double> mass, const FctEtas& eta,
@@ -444,8 +504,7 @@ void correct_closed_streaming_base(std::span<const double> v_old, std::span<doub
   correct_closed_streaming_body<kUnit, kWidened>(v_old, v, mass, eta, options, work);
 }
 
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#define FCTLAB_FCT_AVX2 1
+#ifdef FCTLAB_FCT_X86
 template <bool kUnit, bool kWidened>
 [[gnu::target("avx2")]] void correct_closed_streaming_avx2(std::span<const double> v_old,
                                                            std::span<double> v,
@@ -455,23 +514,67 @@ template <bool kUnit, bool kWidened>
                                                            FctWorkspace& work) {
   correct_closed_streaming_body<kUnit, kWidened>(v_old, v, mass, eta, options, work);
 }
+template <bool kUnit, bool kWidened>
+[[gnu::target("avx512f,avx512vl,avx512dq")]] void correct_closed_streaming_avx512(
+    std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
+    const FctEtas& eta, const FctOptions& options, FctWorkspace& work) {
+  correct_closed_streaming_body<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+}
 #endif
 
 template <bool kUnit, bool kWidened>
 void correct_closed_streaming(std::span<const double> v_old, std::span<double> v,
                               std::span<const double> mass, const FctEtas& eta,
                               const FctOptions& options, FctWorkspace& work) {
-#ifdef FCTLAB_FCT_AVX2
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) {
-    correct_closed_streaming_avx2<kUnit, kWidened>(v_old, v, mass, eta, options, work);
-    return;
-  }
+  switch (current_isa()) {
+#ifdef FCTLAB_FCT_X86
+    case Isa::avx512:
+      return correct_closed_streaming_avx512<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+    case Isa::avx2:
+      return correct_closed_streaming_avx2<kUnit, kWidened>(v_old, v, mass, eta, options, work);
 #endif
-  correct_closed_streaming_base<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+    default:
+      return correct_closed_streaming_base<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+  }
 }
 
 }  // namespace
+
+std::string fct_kernel_isa() {
+  switch (current_isa()) {
+    case Isa::baseline:
+      return "baseline";
+    case Isa::avx2:
+      return "avx2";
+    case Isa::avx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+std::vector<std::string> fct_kernel_isas() {
+  std::vector<std::string> names;
+  for (Isa isa : {Isa::baseline, Isa::avx2, Isa::avx512}) {
+    if (!isa_supported(isa)) continue;
+    names.push_back(isa == Isa::baseline ? "baseline" : isa == Isa::avx2 ? "avx2" : "avx512");
+  }
+  return names;
+}
+
+void set_fct_kernel_isa(const std::string& name) {
+  Isa isa = Isa::baseline;
+  if (name == "avx2") {
+    isa = Isa::avx2;
+  } else if (name == "avx512") {
+    isa = Isa::avx512;
+  } else if (name != "baseline") {
+    unknown("FCT kernel instruction set", name, {"baseline", "avx2", "avx512"});
+  }
+  if (!isa_supported(isa))
+    throw std::invalid_argument("FCT kernel instruction set '" + name +
+                                "' is not supported by this CPU");
+  isa_choice().store(isa, std::memory_order_relaxed);
+}
 
 FctEtas fct_coefficients(const FctOptions& options, double courant) {
   const double eps = std::abs(courant);
@@ -532,6 +635,12 @@ void fct_correct(std::span<const double> v_old, std::span<double> v, std::span<c
   }
 }
 
+void fct_correct_reference(std::span<const double> v_old, std::span<double> v,
+                           std::span<const double> mass, double courant,
+                           const FctOptions& options, FctWorkspace& work) {
+  correct_chain(v_old, v, mass, courant, options, work, /*periodic=*/false);
+}
+
 void fct_correct_periodic(std::span<const double> v_old, std::span<double> v,
                           std::span<const double> mass, double courant, const FctOptions& options,
                           FctWorkspace& work) {
@@ -555,10 +664,12 @@ namespace {
 /// away), and this file is compiled with -fno-trapping-math (limiters/CMakeLists.txt): without
 /// it GCC 12 keeps the selects as branches ("control flow in loop"), since an operation it
 /// would then run unconditionally could raise a floating-point flag. It changes no value (the
-/// flags are never read, no trap is enabled); tests/test_fct.cpp pins the bits. Measured (BM_ZalesakStep, N = 1e5, bench
-/// machine): 15 ns per entry with the former four whole-chain passes and data-dependent
-/// branches (mispredicted on rough data; 4 ns at N <= 1e4 where the predictor learnt the
-/// benchmark's repeated input), see studies/bench/RESULTS.md for the current figure.
+/// flags are never read, no trap is enabled); tests/test_fct.cpp pins the bits (against the
+/// general pair-graph path). Measured (BM_ZalesakStep, N = 1e5, bench machine): 15 ns per
+/// entry with the former four whole-chain passes and data-dependent branches (mispredicted on
+/// rough data; 4 ns at N <= 1e4, where the predictor learnt the benchmark's repeated input),
+/// about 2.5 ns now (AVX2), of which the two divisions take about 0.4 (measured by replacing
+/// them with multiplications); studies/bench/RESULTS.md has the current figures.
 constexpr std::size_t kZalesakBlock = 1024;  // 3 scratch arrays of 8 KB (L1)
 
 /// R+/- = min(1, Q+/- / P+/-), 1 where P+/- = 0 (Zalesak 1979, eqs. of Sec. III), with
@@ -667,8 +778,7 @@ template <bool kUnit, bool kPrev>
   }
 }
 
-// Compiled for the x86-64 baseline and for AVX2 without FMA, chosen at run time, as the
-// Boris-Book kernel (same bits: the target adds wider vectors, no new arithmetic).
+// The instruction-set variants, as the Boris-Book kernel's (same bits on every one).
 template <bool kUnit, bool kPrev>
 void zalesak_chain_base(std::span<const double> u_low, std::span<const double> u_prev,
                         std::span<const double> mass, std::span<double> flux,
@@ -676,7 +786,7 @@ void zalesak_chain_base(std::span<const double> u_low, std::span<const double> u
   zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 }
 
-#ifdef FCTLAB_FCT_AVX2
+#ifdef FCTLAB_FCT_X86
 template <bool kUnit, bool kPrev>
 [[gnu::target("avx2")]] void zalesak_chain_avx2(std::span<const double> u_low,
                                                 std::span<const double> u_prev,
@@ -685,20 +795,28 @@ template <bool kUnit, bool kPrev>
                                                 const ZalesakOptions& options) {
   zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 }
+template <bool kUnit, bool kPrev>
+[[gnu::target("avx512f,avx512vl,avx512dq")]] void zalesak_chain_avx512(
+    std::span<const double> u_low, std::span<const double> u_prev, std::span<const double> mass,
+    std::span<double> flux, ZalesakWorkspace& work, const ZalesakOptions& options) {
+  zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+}
 #endif
 
 template <bool kUnit, bool kPrev>
 void zalesak_chain_dispatch(std::span<const double> u_low, std::span<const double> u_prev,
                             std::span<const double> mass, std::span<double> flux,
                             ZalesakWorkspace& work, const ZalesakOptions& options) {
-#ifdef FCTLAB_FCT_AVX2
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) {
-    zalesak_chain_avx2<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
-    return;
-  }
+  switch (current_isa()) {
+#ifdef FCTLAB_FCT_X86
+    case Isa::avx512:
+      return zalesak_chain_avx512<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+    case Isa::avx2:
+      return zalesak_chain_avx2<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 #endif
-  zalesak_chain_base<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+    default:
+      return zalesak_chain_base<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+  }
 }
 
 /// The chain kernel for the given masses / u_prev (n >= 2); sizes its block scratch.

@@ -175,6 +175,14 @@ void fct_correct_periodic(std::span<const double> v_old, std::span<double> v,
                           std::span<const double> mass, double courant, const FctOptions& options,
                           FctWorkspace& work);
 
+/// The plain form of fct_correct: one whole-chain pass per equation (paper eqs. 6-11) over
+/// n-sized scratch, the form fct_correct_periodic also uses. fct_correct runs the blocked
+/// streaming kernel instead, which must give the same bits; this is its reference in
+/// tests/test_fct.cpp (and for a reader, the equations in the order of the paper).
+void fct_correct_reference(std::span<const double> v_old, std::span<double> v,
+                           std::span<const double> mass, double courant,
+                           const FctOptions& options, FctWorkspace& work);
+
 /// Options of zalesak_limit beyond the 1979 defaults.
 struct ZalesakOptions {
   /// Set A_p = 0 when A_p (u_low_j - u_low_i) > 0: with +A_p added to i and taken from j, such
@@ -207,6 +215,16 @@ void zalesak_limit(std::span<const Pair> pairs, std::span<const double> u_low,
 /// Applies pair fluxes: u_i += A_p / m_i, u_j -= A_p / m_j (unit masses when mass is empty).
 void apply_pair_fluxes(std::span<const Pair> pairs, std::span<const double> flux,
                        std::span<const double> mass, std::span<double> u);
+
+/// The instruction set the streaming kernels (Boris-Book family on a closed chain, Zalesak on a
+/// chain) run with: "baseline" (x86-64 SSE2, or the plain build elsewhere), "avx2" or
+/// "avx512", by default the widest the CPU has. Every variant gives the same bits (no fused
+/// multiply-adds, fct.cpp); the choice only changes speed. fct_kernel_isas() lists those the
+/// CPU supports; set_fct_kernel_isa() (for tests and benchmarks; not thread-safe against
+/// running kernels) throws std::invalid_argument for an unknown or unsupported name.
+std::string fct_kernel_isa();
+std::vector<std::string> fct_kernel_isas();
+void set_fct_kernel_isa(const std::string& name);
 
 /// Names for the scene file and `fctlab list`. parse_* throw std::invalid_argument with a
 /// message that lists the allowed names.

@@ -204,6 +204,63 @@ TEST(FctConservation, EveryConfigurationMassesAndEnds) {
   }
 }
 
+/// Runs body once per instruction-set variant of the streaming kernels this CPU has (they
+/// must all give the same bits), restoring the default afterwards.
+template <class Body>
+void on_every_isa(Body body) {
+  const std::string chosen = fct_kernel_isa();
+  for (const std::string& isa : fct_kernel_isas()) {
+    set_fct_kernel_isa(isa);
+    SCOPED_TRACE("instruction set " + isa);
+    body();
+  }
+  set_fct_kernel_isa(chosen);
+}
+
+TEST(FctStreaming, KernelIsaChoice) {
+  const auto isas = fct_kernel_isas();
+  ASSERT_FALSE(isas.empty());
+  EXPECT_EQ(isas.front(), "baseline");
+  EXPECT_EQ(fct_kernel_isa(), isas.back());  // the widest one by default
+  EXPECT_THROW(set_fct_kernel_isa("sse9"), std::invalid_argument);
+}
+
+TEST(FctStreaming, BitwiseTheReferenceFormForEveryConfiguration) {
+  // fct_correct runs a blocked streaming kernel (blocks of 512 entries with a halo, the
+  // transported values of the previous block's end carried over); fct_correct_reference the
+  // plain pass-per-equation form. Same operations in the same order: the same bits, for every
+  // option set, mass kind and size, from tiny chains to several blocks, and on data with
+  // exact zeros and equal neighbours (Delta = 0, F = 0), on every instruction-set variant.
+  on_every_isa([] {
+    std::mt19937_64 rng(2024);
+    for (const Config& c : all_configs()) {
+      if (c.limiter == FctLimiter::zalesak) continue;  // one code path for both
+      for (Masses mk : {Masses::none, Masses::unequal}) {
+        for (std::size_t n : {2u, 3u, 5u, 6u, 11u, 511u, 512u, 513u, 1030u, 2100u}) {
+          const auto m = make_masses(mk, n, rng);
+          auto v_old = random_values(rng, n, -1.0, 1.0);
+          auto v = random_values(rng, n, -1.0, 1.0);
+          for (std::size_t i = 3; i < n; i += 17) v[i] = v[i - 1];  // a flat pair
+          for (std::size_t i = 5; i < n; i += 23) v_old[i] = v_old[i - 1] = 0.0;
+          auto v_ref = v;
+          FctWorkspace w1, w2;
+          fct_correct(v_old, v, m, 0.41, c.options(), w1);
+          fct_correct_reference(v_old, v_ref, m, 0.41, c.options(), w2);
+          std::size_t differ = 0, first = n;
+          for (std::size_t i = 0; i < n; ++i) {
+            if (std::memcmp(&v[i], &v_ref[i], sizeof(double)) != 0) {
+              ++differ;
+              first = std::min(first, i);
+            }
+          }
+          EXPECT_EQ(differ, 0u) << c.name() << " masses " << int(mk) << " n " << n
+                                << ": first at " << first;
+        }
+      }
+    }
+  });
+}
+
 // ---- contract 2: no new extrema --------------------------------------------------------
 
 TEST(FctBounds, NoNewExtremaOnRandomFields) {
@@ -655,36 +712,38 @@ TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraph) {
   // zalesak_limit takes a streaming path when the pairs are a chain (k, k + 1); appending a
   // self-pair (ignored: flux 0, no contribution) sends the same problem down the general
   // pair-graph path. Both must give the same bits, with and without masses, u_prev and
-  // prelimiting, including fluxes of exactly zero.
-  std::mt19937_64 rng(77);
-  // Sizes up to 331, then sizes around the chain kernel's block length (1024 entries) and
-  // several blocks, so that the carried flux of the block boundary is exercised.
-  const std::size_t big[] = {1023, 1024, 1025, 1026, 2048, 2049, 3000, 5000};
-  for (int trial = 0; trial < 56; ++trial) {
-    const std::size_t n = trial < 48 ? 2 + static_cast<std::size_t>(trial) * 7 : big[trial - 48];
-    std::vector<Pair> chain(n - 1);
-    for (std::size_t k = 0; k + 1 < n; ++k)
-      chain[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)};
-    auto general = chain;
-    general.push_back({0, 0});
-    const auto m = make_masses(trial % 2 ? Masses::unequal : Masses::none, n, rng);
-    const auto u_low = random_values(rng, n, -1.0, 1.0);
-    const auto u_prev = trial % 4 < 2 ? random_values(rng, n, -1.0, 1.0) : std::vector<double>{};
-    auto raw = random_values(rng, n - 1, -0.5, 0.5);
-    if (n > 3) raw[1] = 0.0;
-    const ZalesakOptions opt{trial % 3 == 0};
-    auto f_chain = raw;
-    auto f_general = raw;
-    f_general.push_back(0.25);
-    ZalesakWorkspace w1, w2;
-    zalesak_limit(chain, u_low, u_prev, m, f_chain, w1, opt);
-    zalesak_limit(general, u_low, u_prev, m, f_general, w2, opt);
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-      EXPECT_EQ(std::memcmp(&f_chain[k], &f_general[k], sizeof(double)), 0)
-          << "trial " << trial << " interface " << k << ": " << f_chain[k] << " vs " << f_general[k];
+  // prelimiting, including fluxes of exactly zero, on every instruction-set variant.
+  on_every_isa([] {
+    std::mt19937_64 rng(77);
+    // Sizes up to 331, then sizes around the chain kernel's block length (1024 entries) and
+    // several blocks, so that the carried flux of the block boundary is exercised.
+    const std::size_t big[] = {1023, 1024, 1025, 1026, 2048, 2049, 3000, 5000};
+    for (int trial = 0; trial < 56; ++trial) {
+      const std::size_t n = trial < 48 ? 2 + static_cast<std::size_t>(trial) * 7 : big[trial - 48];
+      std::vector<Pair> chain(n - 1);
+      for (std::size_t k = 0; k + 1 < n; ++k)
+        chain[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)};
+      auto general = chain;
+      general.push_back({0, 0});
+      const auto m = make_masses(trial % 2 ? Masses::unequal : Masses::none, n, rng);
+      const auto u_low = random_values(rng, n, -1.0, 1.0);
+      const auto u_prev = trial % 4 < 2 ? random_values(rng, n, -1.0, 1.0) : std::vector<double>{};
+      auto raw = random_values(rng, n - 1, -0.5, 0.5);
+      if (n > 3) raw[1] = 0.0;
+      const ZalesakOptions opt{trial % 3 == 0};
+      auto f_chain = raw;
+      auto f_general = raw;
+      f_general.push_back(0.25);
+      ZalesakWorkspace w1, w2;
+      zalesak_limit(chain, u_low, u_prev, m, f_chain, w1, opt);
+      zalesak_limit(general, u_low, u_prev, m, f_general, w2, opt);
+      for (std::size_t k = 0; k + 1 < n; ++k) {
+        EXPECT_EQ(std::memcmp(&f_chain[k], &f_general[k], sizeof(double)), 0)
+            << "trial " << trial << " interface " << k << ": " << f_chain[k] << " vs " << f_general[k];
+      }
+      EXPECT_EQ(f_general.back(), 0.0);
     }
-    EXPECT_EQ(f_general.back(), 0.0);
-  }
+  });
 }
 
 TEST(Zalesak, ZeroFluxesLeaveLowOrderSolution) {
