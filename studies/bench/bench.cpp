@@ -12,12 +12,14 @@
 //                   subtracts the BM_Stream time of the same N, which moves the same 16 bytes;
 //   bytes_per_point (BM_Memory*)  heap bytes allocated by construction, init and the first
 //                   step, per cell or particle (operator new, counted in this executable).
-// Run:  build/fctlab_bench  [--benchmark_filter=Fct]   or the study: see studies/bench/RESULTS.md
+// Run:  build/fctlab_bench  [--benchmark_filter=Fct] [--fct_isa=avx2]   or the study: see
+//       studies/bench/RESULTS.md
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <new>
 #include <random>
@@ -325,4 +327,30 @@ BENCHMARK(BM_MemoryFv)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecon
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// Google Benchmark's main, plus --fct_isa=baseline|avx2|avx512 to time one instruction-set
+// variant of the FCT kernels (default: the widest the CPU has; all give the same bits), and
+// the variant used in the JSON context (fct_kernel_isa), which the study reports.
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  const std::string flag = "--fct_isa=";
+  for (int k = 0; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a.rfind(flag, 0) == 0) {
+      try {
+        limiters::set_fct_kernel_isa(a.substr(flag.size()));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "fctlab_bench: %s\n", e.what());
+        return 2;
+      }
+    } else {
+      args.push_back(argv[k]);
+    }
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
+  benchmark::AddCustomContext("fct_kernel_isa", limiters::fct_kernel_isa());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

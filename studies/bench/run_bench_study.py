@@ -106,6 +106,7 @@ def machine(context):
         "date": context.get("date", datetime.datetime.now().isoformat()),
         "mhz": context.get("mhz_per_cpu", "?"),
         "load_avg": context.get("load_avg", []),
+        "fct_isa": context.get("fct_kernel_isa", "?"),
     }
 
 
@@ -167,8 +168,9 @@ def main():
       f"L2 {kib(c.get('LEVEL2_CACHE_SIZE', 0))}, L3 {kib(c.get('LEVEL3_CACHE_SIZE', 0))} "
       "(as the virtual machine reports them)")
     w(f"- memory: {mach['memory']}; Linux {mach['kernel']}")
-    w(f"- compiler: {mach['compiler']}, CMake Release (-O3, x86-64 baseline ISA; the FCT kernel "
-      "also has an AVX2 variant chosen at run time)")
+    w(f"- compiler: {mach['compiler']}, CMake Release (-O3, x86-64 baseline ISA; the FCT and "
+      f"Zalesak chain kernels have AVX2 and AVX-512 variants chosen at run time, this run: "
+      f"{mach['fct_isa']}; the SPH kernel batch an AVX2 one)")
     w(f"- date: {mach['date']}; load average at start: "
       f"{', '.join(f'{x:.2f}' for x in mach['load_avg'])}")
     w(f"- timing: {reps} repetitions of >= {min_time} s each, the minimum per iteration "
