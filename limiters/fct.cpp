@@ -196,7 +196,7 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
 }
 
 
-// ---- the streaming form of the closed chain (Boris-Book family) --------------------------
+// ---- the streaming form of the closed chain (every limiter) -------------------------------
 //
 // The same arithmetic as correct_chain above, entry by entry and operation by operation (so
 // the results are bitwise identical; tests/test_fct.cpp, FctStreaming, compares every option
@@ -206,7 +206,8 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
 // blocks of kBlock entries, and each block makes three loops:
 //   A. V-bar of the block and its halo (eqs. 6-7, the diffusive fluxes formed in registers);
 //   B. F^c of its interfaces (eqs. 8-9 or 11: the antidiffusive flux and the five Deltas
-//      formed in registers from V~ and V-bar);
+//      formed in registers from V~ and V-bar; for Zalesak's limiter, B': the fluxes, R+/- of
+//      the entries and the limited fluxes, as zalesak_limit's chain kernel);
 //   C. V^{n+1} of its entries (eq. 10), written over V~.
 // Only V-bar and F^c are stored, in L1-sized scratch; a flux or a Delta is recomputed by
 // the loop that needs it (the same operation on the same operands: the same bits), since
@@ -272,7 +273,20 @@ template <bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit>
   }
 }
 
-template <bool kUnit, bool kWidened>
+/// R+/- = min(1, Q+/- / P+/-), 1 where P+/- = 0 (Zalesak 1979, eqs. of Sec. III), with
+/// Q+ = m (u_max - u_low) >= 0, Q- = m (u_min - u_low) <= 0.
+[[gnu::always_inline]] inline void zalesak_r(double mi, double hi, double lo, double ul, double pp,
+                                             double pm, double& rp, double& rm) {
+  const double qp = mi * (hi - ul);
+  const double qm = mi * (lo - ul);
+  // The divisions run unconditionally, by 1 where P = 0 (see above), then are selected.
+  const double rp_all = std::min(1.0, qp / (pp > 0.0 ? pp : 1.0));
+  const double rm_all = std::min(1.0, qm / (pm < 0.0 ? pm : -1.0));
+  rp = pp > 0.0 ? rp_all : 1.0;
+  rm = pm < 0.0 ? rm_all : 1.0;
+}
+
+template <bool kUnit, FctLimiter kLimiter>
 [[gnu::always_inline]] inline void correct_closed_streaming_body(
     std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
     const FctEtas& eta, const FctOptions& options, FctWorkspace& work) {
@@ -290,6 +304,18 @@ template <bool kUnit, bool kWidened>
   };
   double* const vbar_base = aligned(work.diffused);
   double* const fc_base = aligned(work.limited);
+  constexpr bool kWidened = kLimiter == FctLimiter::widened;
+  constexpr bool kZalesak = kLimiter == FctLimiter::zalesak;
+  // Zalesak's scratch: A_k, R+_i, R-_i of the block (same layout as V-bar and F^c).
+  double* af_base = nullptr;
+  double* rp_base = nullptr;
+  double* rm_base = nullptr;
+  if constexpr (kZalesak) {
+    for (auto* a : {&work.flux, &work.a, &work.b}) grow(*a, cap);
+    af_base = aligned(work.flux);
+    rp_base = aligned(work.a);
+    rm_base = aligned(work.b);
+  }
   const bool phoenical = options.form == FctForm::phoenical;
   const bool sign_from_diffused = options.sign_from_diffused;
   const bool prelimit = options.prelimit;
@@ -304,7 +330,7 @@ template <bool kUnit, bool kWidened>
   double before = 0.0, after = 0.0, scale = 0.0;
   const bool bounded = options.limiter != FctLimiter::boris_book || options.prelimit ||
                        options.sign_from_diffused || options.form == FctForm::explicit_;
-  const bool open = options.open_ends;
+  const bool open = options.open_ends && !kZalesak;  // Zalesak has no end rule
 #endif
   const auto m = [&](idx i) {
     if constexpr (kUnit) {
@@ -371,42 +397,94 @@ template <bool kUnit, bool kWidened>
     }
     for (idx i = ia1; i < iv1; ++i) vbar[i] = vbar_one(i);
 
-    // B. Paper eqs. 8, 9, 11: F^c_k = S max[0, min(|F_k|, S Delta_{k-1}, S Delta_{k+1}, ...)].
-    // The general form, with the end rule (fct.hpp, "Chain ends"), as in correct_chain.
-    const auto dl = [&](idx j) { return vbar[j + 1] - vbar[j]; };  // Delta_j (eq. 9)
-    const auto limit_one = [&](idx k) {
-      const double wk1 = phoenical ? vt(k + 1) : vbar[k + 1], wk = phoenical ? vt(k) : vbar[k];
-      const double f = kUnit ? eta2 * (wk1 - wk) : eta2 * mh(k) * (wk1 - wk);  // eq. 8
-      const double sg = (sign_from_diffused ? dl(k) : f) >= 0.0 ? 1.0 : -1.0;
-      if (prelimit && f * dl(k) < 0.0) return 0.0;
-      const double m_lo = m(k), m_hi = m(k + 1);
-      double bound = std::abs(f);
-      bound = std::min(bound, k - 1 >= 0 ? sg * m_lo * dl(k - 1) : missing);
-      bound = std::min(bound, k + 1 < nf ? sg * m_hi * dl(k + 1) : missing);
-      if constexpr (kWidened) {
-        bound = std::min(bound, sg * mh(k) * dl(k));
-        if (k - 2 >= 0) bound = std::min(bound, sg * m_lo * dl(k - 2));
-        if (k + 2 < nf) bound = std::min(bound, sg * m_hi * dl(k + 2));
+    if constexpr (kZalesak) {
+      // B'. Zalesak (1979) on the chain's pairs (k, k+1), as zalesak_limit's chain kernel with
+      // low order u_low = V-bar and no V^n in the bounds (correct_chain): A_k = -F_k with F_k
+      // the eq. 8 flux (antidiffusion takes F_k from entry k), prelimited if asked; R+/- of
+      // the entries kc0 .. kc1; C_k A_k; F^c_k = -C_k A_k.
+      double* __restrict af = af_base + off;
+      double* __restrict rp = rp_base + off;
+      double* __restrict rm = rm_base + off;
+      const idx ka0 = std::max<idx>(kc0 - 1, 0), ka1 = std::min(kc1 + 1, nf);
+      const auto antidiffusive = [&](double wk1, double wk, idx k) {
+        const double f = kUnit ? eta2 * (wk1 - wk) : eta2 * mh(k) * (wk1 - wk);  // eq. 8
+        const double a = -f;
+        return prelimit && a * (vbar[k + 1] - vbar[k]) > 0.0 ? 0.0 : a;
+      };
+      const idx kb = std::min(std::max(ka0, s), ka1);  // from here on V~ is the block's own
+      for (idx k = ka0; k < kb; ++k) {
+        af[k] = phoenical ? antidiffusive(vt(k + 1), vt(k), k)
+                          : antidiffusive(vbar[k + 1], vbar[k], k);
       }
-      return sg * std::max(0.0, bound);
-    };
-    // Interior interfaces max(2, s) .. nf-3: every Delta exists and V~ is the block's own.
-    const idx ki0 = std::min(std::max({kc0, s, idx{2}}), kc1);
-    const idx ki1 = std::max(ki0, std::min(kc1, nf - 2));
-    for (idx k = kc0; k < ki0; ++k) fc[k] = limit_one(k);
-    const double* __restrict w = phoenical ? vv : vbar;
-    if (sign_from_diffused) {
-      if (prelimit) {
-        limit_interior<kUnit, kWidened, true, true>(ki0, ki1, eta2, w, vbar, ms, fc);
-      } else {
-        limit_interior<kUnit, kWidened, true, false>(ki0, ki1, eta2, w, vbar, ms, fc);
+      const double* __restrict w = phoenical ? vv : vbar;
+      for (idx k = kb; k < ka1; ++k) af[k] = antidiffusive(w[k + 1], w[k], k);
+      // R+/- of entries [kc0, r1); entry 0 has pair 0 only, entry n-1 pair n-2 only.
+      const idx r1 = std::min(kc1 + 1, n);
+      idx i0 = kc0;
+      if (kc0 == 0) {
+        zalesak_r(m(0), std::max(vbar[0], vbar[1]), std::min(vbar[0], vbar[1]), vbar[0],
+                  0.0 + std::max(0.0, af[0]), 0.0 + std::min(0.0, af[0]), rp[0], rm[0]);
+        i0 = 1;
       }
-    } else if (prelimit) {
-      limit_interior<kUnit, kWidened, false, true>(ki0, ki1, eta2, w, vbar, ms, fc);
+      const idx i1 = std::max(i0, std::min(r1, nf));
+      for (idx i = i0; i < i1; ++i) {
+        const double hi = std::max(std::max(vbar[i], vbar[i - 1]), vbar[i + 1]);
+        const double lo = std::min(std::min(vbar[i], vbar[i - 1]), vbar[i + 1]);
+        const double pp = (0.0 + std::max(0.0, -af[i - 1])) + std::max(0.0, af[i]);
+        const double pm = (0.0 + std::min(0.0, -af[i - 1])) + std::min(0.0, af[i]);
+        zalesak_r(m(i), hi, lo, vbar[i], pp, pm, rp[i], rm[i]);
+      }
+      if (r1 == n) {
+        zalesak_r(m(nf), std::max(vbar[nf], vbar[nf - 1]), std::min(vbar[nf], vbar[nf - 1]),
+                  vbar[nf], 0.0 + std::max(0.0, -af[nf - 1]), 0.0 + std::min(0.0, -af[nf - 1]),
+                  rp[nf], rm[nf]);
+      }
+      // C_k = min(R+_k, R-_{k+1}) for A > 0, min(R-_k, R+_{k+1}) for A < 0 (A = 0 stays 0).
+      for (idx k = kc0; k < kc1; ++k) {
+        const double f = af[k];
+        const bool up = f > 0.0;
+        const double rp0 = rp[k], rm0 = rm[k], rp1 = rp[k + 1], rm1 = rm[k + 1];
+        const double cf = std::min(up ? rp0 : rm0, up ? rm1 : rp1) * f;
+        fc[k] = -(f != 0.0 ? cf : f);
+      }
     } else {
-      limit_interior<kUnit, kWidened, false, false>(ki0, ki1, eta2, w, vbar, ms, fc);
+      // B. Paper eqs. 8, 9, 11: F^c_k = S max[0, min(|F_k|, S Delta_{k-1}, S Delta_{k+1}, ...)].
+      // The general form, with the end rule (fct.hpp, "Chain ends"), as in correct_chain.
+      const auto dl = [&](idx j) { return vbar[j + 1] - vbar[j]; };  // Delta_j (eq. 9)
+      const auto limit_one = [&](idx k) {
+        const double wk1 = phoenical ? vt(k + 1) : vbar[k + 1], wk = phoenical ? vt(k) : vbar[k];
+        const double f = kUnit ? eta2 * (wk1 - wk) : eta2 * mh(k) * (wk1 - wk);  // eq. 8
+        const double sg = (sign_from_diffused ? dl(k) : f) >= 0.0 ? 1.0 : -1.0;
+        if (prelimit && f * dl(k) < 0.0) return 0.0;
+        const double m_lo = m(k), m_hi = m(k + 1);
+        double bound = std::abs(f);
+        bound = std::min(bound, k - 1 >= 0 ? sg * m_lo * dl(k - 1) : missing);
+        bound = std::min(bound, k + 1 < nf ? sg * m_hi * dl(k + 1) : missing);
+        if constexpr (kWidened) {
+          bound = std::min(bound, sg * mh(k) * dl(k));
+          if (k - 2 >= 0) bound = std::min(bound, sg * m_lo * dl(k - 2));
+          if (k + 2 < nf) bound = std::min(bound, sg * m_hi * dl(k + 2));
+        }
+        return sg * std::max(0.0, bound);
+      };
+      // Interior interfaces max(2, s) .. nf-3: every Delta exists and V~ is the block's own.
+      const idx ki0 = std::min(std::max({kc0, s, idx{2}}), kc1);
+      const idx ki1 = std::max(ki0, std::min(kc1, nf - 2));
+      for (idx k = kc0; k < ki0; ++k) fc[k] = limit_one(k);
+      const double* __restrict w = phoenical ? vv : vbar;
+      if (sign_from_diffused) {
+        if (prelimit) {
+          limit_interior<kUnit, kWidened, true, true>(ki0, ki1, eta2, w, vbar, ms, fc);
+        } else {
+          limit_interior<kUnit, kWidened, true, false>(ki0, ki1, eta2, w, vbar, ms, fc);
+        }
+      } else if (prelimit) {
+        limit_interior<kUnit, kWidened, false, true>(ki0, ki1, eta2, w, vbar, ms, fc);
+      } else {
+        limit_interior<kUnit, kWidened, false, false>(ki0, ki1, eta2, w, vbar, ms, fc);
+      }
+      for (idx k = ki1; k < kc1; ++k) fc[k] = limit_one(k);
     }
-    for (idx k = ki1; k < kc1; ++k) fc[k] = limit_one(k);
     // No flux crosses the chain ends.
     if (s - 1 < kc0) fc[s - 1] = 0.0;
     if (kc1 < e) fc[e - 1] = 0.0;
@@ -420,7 +498,8 @@ template <bool kUnit, bool kWidened>
     // The next block's halo needs this block's V~, about to be overwritten (a block that is
     // not the last has kBlock >= kHalo entries).
     if (e < n) {
-      for (idx i = 0; i < static_cast<idx>(kHalo); ++i) tail[i] = vv[e - static_cast<idx>(kHalo) + i];
+      const idx t0 = e - static_cast<idx>(kHalo);
+      for (idx i = 0; i < static_cast<idx>(kHalo); ++i) tail[i] = vv[t0 + i];
     }
     // C. Paper eq. 10: V^{n+1}_i = V-bar_i - (F^c_i - F^c_{i-1}) / m_i.
     for (idx i = s; i < e; ++i) {
@@ -497,44 +576,44 @@ std::atomic<Isa>& isa_choice() {
 
 Isa current_isa() { return isa_choice().load(std::memory_order_relaxed); }
 
-template <bool kUnit, bool kWidened>
+template <bool kUnit, FctLimiter kLimiter>
 void correct_closed_streaming_base(std::span<const double> v_old, std::span<double> v,
                                    std::span<const double> mass, const FctEtas& eta,
                                    const FctOptions& options, FctWorkspace& work) {
-  correct_closed_streaming_body<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+  correct_closed_streaming_body<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 }
 
 #ifdef FCTLAB_FCT_X86
-template <bool kUnit, bool kWidened>
+template <bool kUnit, FctLimiter kLimiter>
 [[gnu::target("avx2")]] void correct_closed_streaming_avx2(std::span<const double> v_old,
                                                            std::span<double> v,
                                                            std::span<const double> mass,
                                                            const FctEtas& eta,
                                                            const FctOptions& options,
                                                            FctWorkspace& work) {
-  correct_closed_streaming_body<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+  correct_closed_streaming_body<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 }
-template <bool kUnit, bool kWidened>
+template <bool kUnit, FctLimiter kLimiter>
 [[gnu::target("avx512f,avx512vl,avx512dq")]] void correct_closed_streaming_avx512(
     std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
     const FctEtas& eta, const FctOptions& options, FctWorkspace& work) {
-  correct_closed_streaming_body<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+  correct_closed_streaming_body<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 }
 #endif
 
-template <bool kUnit, bool kWidened>
+template <bool kUnit, FctLimiter kLimiter>
 void correct_closed_streaming(std::span<const double> v_old, std::span<double> v,
                               std::span<const double> mass, const FctEtas& eta,
                               const FctOptions& options, FctWorkspace& work) {
   switch (current_isa()) {
 #ifdef FCTLAB_FCT_X86
     case Isa::avx512:
-      return correct_closed_streaming_avx512<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+      return correct_closed_streaming_avx512<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
     case Isa::avx2:
-      return correct_closed_streaming_avx2<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+      return correct_closed_streaming_avx2<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 #endif
     default:
-      return correct_closed_streaming_base<kUnit, kWidened>(v_old, v, mass, eta, options, work);
+      return correct_closed_streaming_base<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
   }
 }
 
@@ -611,27 +690,29 @@ FctEtas fct_coefficients(const FctOptions& options, double courant) {
 
 void fct_correct(std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
                  double courant, const FctOptions& options, FctWorkspace& work) {
-  if (options.limiter == FctLimiter::zalesak) {
-    correct_chain(v_old, v, mass, courant, options, work, /*periodic=*/false);
-    return;
-  }
-  // The Boris-Book family on a closed chain: the streaming form (same numbers, one pass).
+  // A closed chain: the streaming form (the same numbers as correct_chain, one pass).
   const std::size_t n = v.size();
   require(v_old.size() == n, "fct_correct: v_old and v differ in size");
   require(mass.empty() || mass.size() == n, "fct_correct: mass must be empty or match v");
   const FctEtas eta = fct_coefficients(options, courant);
   if (n < 2) return;  // no interface: nothing moves
-  const bool widened = options.limiter == FctLimiter::widened;
-  if (mass.empty()) {
-    if (widened) {
-      correct_closed_streaming<true, true>(v_old, v, mass, eta, options, work);
-    } else {
-      correct_closed_streaming<true, false>(v_old, v, mass, eta, options, work);
+  const auto run = [&]<bool kUnit>() {
+    switch (options.limiter) {
+      case FctLimiter::boris_book:
+        return correct_closed_streaming<kUnit, FctLimiter::boris_book>(v_old, v, mass, eta,
+                                                                       options, work);
+      case FctLimiter::widened:
+        return correct_closed_streaming<kUnit, FctLimiter::widened>(v_old, v, mass, eta, options,
+                                                                    work);
+      case FctLimiter::zalesak:
+        return correct_closed_streaming<kUnit, FctLimiter::zalesak>(v_old, v, mass, eta, options,
+                                                                    work);
     }
-  } else if (widened) {
-    correct_closed_streaming<false, true>(v_old, v, mass, eta, options, work);
+  };
+  if (mass.empty()) {
+    run.template operator()<true>();
   } else {
-    correct_closed_streaming<false, false>(v_old, v, mass, eta, options, work);
+    run.template operator()<false>();
   }
 }
 
@@ -671,19 +752,6 @@ namespace {
 /// about 2.5 ns now (AVX2), of which the two divisions take about 0.4 (measured by replacing
 /// them with multiplications); studies/bench/RESULTS.md has the current figures.
 constexpr std::size_t kZalesakBlock = 1024;  // 3 scratch arrays of 8 KB (L1)
-
-/// R+/- = min(1, Q+/- / P+/-), 1 where P+/- = 0 (Zalesak 1979, eqs. of Sec. III), with
-/// Q+ = m (u_max - u_low) >= 0, Q- = m (u_min - u_low) <= 0.
-[[gnu::always_inline]] inline void zalesak_r(double mi, double hi, double lo, double ul, double pp,
-                                             double pm, double& rp, double& rm) {
-  const double qp = mi * (hi - ul);
-  const double qm = mi * (lo - ul);
-  // The divisions run unconditionally, by 1 where P = 0 (see above), then are selected.
-  const double rp_all = std::min(1.0, qp / (pp > 0.0 ? pp : 1.0));
-  const double rm_all = std::min(1.0, qm / (pm < 0.0 ? pm : -1.0));
-  rp = pp > 0.0 ? rp_all : 1.0;
-  rm = pm < 0.0 ? rm_all : 1.0;
-}
 
 template <bool kUnit, bool kPrev>
 [[gnu::always_inline]] inline void zalesak_chain_body(std::span<const double> u_low,
@@ -857,8 +925,18 @@ void zalesak_limit(std::span<const Pair> pairs, std::span<const double> u_low,
   // A chain (pair p = (p, p + 1), the FD, FV and SPH particle-order chains; its indices are
   // in range by construction): the same arithmetic in streaming loops without indexed
   // scatter (zalesak_chain above), with block-sized scratch only.
+  // (A reduction without an early exit, which the compiler vectorises: the check then costs
+  // a fraction of a nanosecond per pair instead of a nanosecond.)
   bool chain = n >= 2 && pairs.size() == n - 1;
-  for (std::size_t p = 0; chain && p < pairs.size(); ++p) chain = pairs[p].i == p && pairs[p].j == p + 1;
+  if (chain) {
+    unsigned off_chain = 0;
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto k = static_cast<std::uint32_t>(p);
+      off_chain |= static_cast<unsigned>(pairs[p].i != k) |
+                   static_cast<unsigned>(pairs[p].j != k + 1);
+    }
+    chain = off_chain == 0;
+  }
   if (chain) {
     zalesak_chain(u_low, u_prev, mass, flux, work, options);
     return;

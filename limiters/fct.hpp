@@ -155,7 +155,7 @@ class ZalesakWorkspace {
 class FctWorkspace {
  public:
   std::vector<double> diffused, flux, limited, a, b, c;
-  std::vector<Pair> pairs;   ///< the chain's pairs, for FctLimiter::zalesak
+  std::vector<Pair> pairs;   ///< the ring's pairs, for FctLimiter::zalesak on a ring
   ZalesakWorkspace zalesak;  ///< for FctLimiter::zalesak
 };
 

@@ -234,7 +234,6 @@ TEST(FctStreaming, BitwiseTheReferenceFormForEveryConfiguration) {
   on_every_isa([] {
     std::mt19937_64 rng(2024);
     for (const Config& c : all_configs()) {
-      if (c.limiter == FctLimiter::zalesak) continue;  // one code path for both
       for (Masses mk : {Masses::none, Masses::unequal}) {
         for (std::size_t n : {2u, 3u, 5u, 6u, 11u, 511u, 512u, 513u, 1030u, 2100u}) {
           const auto m = make_masses(mk, n, rng);

@@ -138,8 +138,12 @@ void fct_step(benchmark::State& state, limiters::FctLimiter limiter) {
 }
 void BM_FctStep(benchmark::State& s) { fct_step(s, limiters::FctLimiter::boris_book); }
 void BM_FctStepWidened(benchmark::State& s) { fct_step(s, limiters::FctLimiter::widened); }
+// The whole FCT correction (eqs. 6-8, 10) with Zalesak's limiter, as the FD, FV and SPH
+// solvers call it (BM_ZalesakStep below times the limiter alone).
+void BM_FctStepZalesak(benchmark::State& s) { fct_step(s, limiters::FctLimiter::zalesak); }
 BENCHMARK(BM_FctStep)->Apply(sizes);
 BENCHMARK(BM_FctStepWidened)->Apply(sizes);
+BENCHMARK(BM_FctStepZalesak)->Apply(sizes);
 
 void BM_ZalesakStep(benchmark::State& state) {
   const long n = state.range(0);

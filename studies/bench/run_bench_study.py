@@ -196,7 +196,8 @@ def main():
       "kernel's own bytes at the BM_Stream bandwidth of that N (1 = at the bandwidth limit).\n")
     w("| kernel | bytes/item | N | ns/item (median) | net ns/item | GB/s | fraction of stream | x stream |")
     w("|---|---|---|---|---|---|---|---|")
-    kernels = ["BM_FctStep", "BM_FctStepWidened", "BM_ZalesakStep", "BM_FdRhs", "BM_SphRhs"]
+    kernels = ["BM_FctStep", "BM_FctStepWidened", "BM_FctStepZalesak", "BM_ZalesakStep", "BM_FdRhs",
+               "BM_SphRhs"]
     fct_ratio = {}
     for k in kernels:
         for n in sizes:
@@ -210,7 +211,7 @@ def main():
             gbs = b / net if b else float("nan")
             frac = gbs / stream_bw[n]
             x = net / (b / stream_bw[n])
-            if k in ("BM_FctStep", "BM_FctStepWidened", "BM_ZalesakStep"):
+            if k in ("BM_FctStep", "BM_FctStepWidened", "BM_FctStepZalesak", "BM_ZalesakStep"):
                 fct_ratio[(k, n)] = x
             w(f"| {k[3:]} | {b:.0f} | {n:.0e} | {ns:.3f} ({med:.3f}) | {net:.3f} | {gbs:.1f} | "
               f"{frac:.2f} | {x:.1f} |")
@@ -225,7 +226,8 @@ def main():
           "minimum over the repetitions.\n")
         w("| benchmark | N | before | after | speed-up |")
         w("|---|---|---|---|---|")
-        for k in ["BM_FctStep", "BM_FctStepWidened", "BM_ZalesakStep", "BM_FdRhs", "BM_SphRhs",
+        for k in ["BM_FctStep", "BM_FctStepWidened", "BM_FctStepZalesak", "BM_ZalesakStep",
+                  "BM_FdRhs", "BM_SphRhs",
                   "BM_StepBuiltinSsprk3", "BM_StepSundialsSsprk3", "BM_StepFd", "BM_StepSph"]:
             for n in sorted({n for (kk, n) in runs if kk == k}):
                 if (k, n) in old and n in (1000, 100000, 1000000, 10000000):
@@ -288,7 +290,7 @@ def main():
     w("## Targets of issue 6\n")
     w("| target | measured | met |")
     w("|---|---|---|")
-    for k in ("BM_FctStep", "BM_FctStepWidened", "BM_ZalesakStep"):
+    for k in ("BM_FctStep", "BM_FctStepWidened", "BM_FctStepZalesak", "BM_ZalesakStep"):
         xs = [fct_ratio[(k, n)] for n in sizes if (k, n) in fct_ratio]
         worst = max(xs) if xs else float("nan")
         best = min(xs) if xs else float("nan")
