@@ -34,6 +34,9 @@ class NeighbourList {
 
   std::span<const NeighbourPair> pairs() const { return pairs_; }
   double reach() const { return reach_; }
+  /// end[i]: the first j > i outside i's window at the last build (the particle `stale`
+  /// tests for i), for callers that fuse the test into a pass of their own.
+  std::span<const std::uint32_t> window_ends() const { return end_; }
   long builds() const { return builds_; }
 
  private:

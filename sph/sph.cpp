@@ -18,14 +18,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Verlet skin of the neighbour list, in units of the smallest spacing: pairs up to
 /// 2 h_max + skin apart are listed, so a rebuild is needed only after relative displacements
 /// of about half a particle spacing (never in the seed problem's compressive wave, strain
-/// 0.4 %; NeighbourList::stale checks it exactly every right-hand side, so the skin sets the
-/// cost, never the result). Half a spacing, not one: at h = 1.2 dx the reach 2.4 dx + skin
-/// then lists 2 pairs per particle instead of 3, and the third (r = 3 dx, outside the
-/// support, dW = 0) was a third of the work of every pair loop, for nothing. Dropping those
-/// zero terms changes no sum (x + 0 = x) other than the sign of an exact zero.
+/// 0.4 %; the staleness test of NeighbourList::stale checks it exactly whenever the pair
+/// geometry is computed, so the skin sets the cost, never the result). Half a spacing, not
+/// one: at h = 1.2 dx the reach 2.4 dx + skin then lists 2 pairs per particle instead of 3,
+/// and the third (r = 3 dx, outside the support, dW = 0) was a third of the work of every
+/// pair loop, for nothing. Dropping those zero terms changes no sum (x + 0 = x) other than the
+/// sign of an exact zero.
 constexpr double kSkin = 0.5;
 /// Monaghan's eta = 0.1 h keeps mu_ij finite for close pairs (Monaghan 1992).
 constexpr double kEtaOverH = 0.1;
+/// Uniform runs of rebuild_active: the shortest listed, the widest band with a fast loop.
+constexpr std::size_t kMinRun = 16;
+constexpr std::size_t kMaxUniformWidth = 4;
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
@@ -97,8 +101,13 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
   evaluate_elastic_ = table[sym][cor][false];
   velocity_scale_ = scene.velocity_scale();
 
-  for (auto* a : {&L_, &norm_, &grad_, &acc_visc_, &vol_, &geometry_x_}) a->assign(n_, 0.0);
+  for (auto* a : {&L_, &norm_, &grad_, &grad_v_, &acc_visc_, &vol_, &geometry_x_}) {
+    a->assign(n_, 0.0);
+  }
+  if (sym) sym_.assign(n_, 0.0);
   active_start_.assign(n_ + 1, 0);
+  in_first_.assign(n_, 0);
+  uniform_runs_.reserve(n_ / kMinRun + 2);  // runs are kMinRun long, apart: at most this many
   std::fill(L_.begin(), L_.end(), 1.0);
 
   // Neighbour list on the reference positions; capacity for twice the reference pair count.
@@ -209,18 +218,60 @@ void SphDiscretisation::rebuild_active() {
     ++active_start_[active_[k].i + 1];
   }
   for (std::size_t i = 0; i < n_; ++i) active_start_[i + 1] += active_start_[i];
+  // The pairs of particle i are a band: (i, i + 1), (i, i + 2), ... without gaps (the list's
+  // window is contiguous, and an open interface cuts it after its last particle), and the
+  // particles k that pair with i (k < i) are in_first_[i] .. i - 1 (the windows' ends never
+  // decrease, nor do the interface cuts). evaluate() relies on both (its gather loops find
+  // the pairs by index), so they are checked here, once per rebuild.
+  for (std::size_t i = 0; i < n_; ++i) in_first_[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t k = 0; k < active_.size(); ++k) {
+    const std::size_t i = active_[k].i, j = active_[k].j;
+    if (j != i + 1 + (k - active_start_[i]))
+      throw std::logic_error("sph: the pairs of a particle are not a band (i, i + 1), ...");
+    in_first_[j] = std::min(in_first_[j], static_cast<std::uint32_t>(i));
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    for (std::size_t k = in_first_[i]; k < i; ++k) {
+      if (active_start_[k + 1] - active_start_[k] < i - k)
+        throw std::logic_error("sph: the particles paired with a particle are not a band");
+    }
+  }
+  // Uniform runs: particles i whose pairs are exactly (i - B, i) .. (i - 1, i), (i, i + 1) ..
+  // (i, i + B), and whose B predecessors have B pairs each (so that the pair (i - d, i) is at
+  // active_start_[i] - (B - 1) d - 1): the interior of a body, all of it but the last B
+  // particles before a face. There the gathered pair sums have a fixed shape and vectorise
+  // (pair_sums_uniform). Only runs of kMinRun particles or more, of band widths 1 .. 4 (h up
+  // to 2 dx), within the capacity reserved at construction (no allocation; a run not listed
+  // takes the general loop, which gives the same numbers).
+  uniform_runs_.clear();
+  std::size_t run_begin = 0, run_width = 0;
+  auto close_run = [&](std::size_t end) {
+    if (run_width >= 1 && run_width <= kMaxUniformWidth && end - run_begin >= kMinRun &&
+        uniform_runs_.size() < uniform_runs_.capacity()) {
+      uniform_runs_.push_back({static_cast<std::uint32_t>(run_begin),
+                               static_cast<std::uint32_t>(end),
+                               static_cast<std::uint32_t>(run_width)});
+    }
+  };
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::size_t b = active_start_[i + 1] - active_start_[i];
+    bool uniform = b > 0 && i - in_first_[i] == b;
+    for (std::size_t d = 1; uniform && d <= b; ++d) {
+      uniform = active_start_[i - d + 1] - active_start_[i - d] == b;
+    }
+    const std::size_t width = uniform ? b : 0;
+    if (width != run_width) {
+      close_run(i);
+      run_begin = i;
+      run_width = width;
+    }
+  }
+  close_run(n_);
   active_ghosts_.clear();
   for (GhostSet& g : ghosts_) {
     if (g.interface() < 0 || !contact_.closed(static_cast<std::size_t>(g.interface()))) {
       active_ghosts_.push_back(&g);
     }
-  }
-}
-
-void SphDiscretisation::refresh_neighbours(std::span<const double> x) {
-  if (list_.stale(x, support_radius_)) {
-    list_.build(x);
-    rebuild_active();
   }
 }
 
@@ -241,6 +292,437 @@ void SphDiscretisation::initial_state(std::span<double> y) const {
 // The SPH operator. Pair convention: i < j, so x_i < x_j, r = x_j - x_i > 0, and with
 // w = dW/dr(r, h_ij) <= 0 the kernel gradients are G_ij = dW/dx_i = -w and G_ji = +w. For a
 // ghost g of a face, G_ig = w sign(x_i - x_g).
+//
+// The loops over all particles are free functions with __restrict parameters: as lambdas over
+// the operator's members GCC could not prove that their stores leave the captured pointers
+// alone, and ran them scalar (the derivative pass, 2 divisions per particle, was a fifth of
+// the right-hand side at N = 1e5, measured with perf). Those that vectorise (the volumes, the
+// geometry and the pair sums of uniform runs, the derivatives) are compiled for the x86-64
+// baseline and for AVX2 (4-wide, divisions too; no FMA, so the same rounding, as
+// sph/kernel.hpp and limiters/fct.cpp), chosen at run time: bitwise the same numbers.
+// Memory: in_first_, grad_v_ and the runs add about 13 B per particle (BM_MemorySph 639 ->
+// 652 B per particle at N = 1e6); the symmetric form's sym_ 8 B more.
+
+namespace {
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define FCTLAB_SPH_X86 1
+bool use_avx2() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+#endif
+
+/// One pass over particles [i0, i1): the staleness test of NeighbourList::stale on the same
+/// numbers (when kCheck: is some i's first particle past its window, ends[i] < n, closer than
+/// radius?), the copy gx of the positions, and the pair distances r = x_j - x_i, the pairs of
+/// i being j = i + 1, i + 2, ... at start[i] ... The test is branch-free (an OR over the
+/// particles; x[n - 1] stands in for the missing particle of ends[i] = n, its test masked).
+template <bool kCheck>
+int geometry_general(std::size_t i0, std::size_t i1, std::size_t n, const double* __restrict x,
+                     const std::uint32_t* __restrict ends, double radius,
+                     const std::uint32_t* __restrict start, double* __restrict gx,
+                     double* __restrict r) {
+  int stale = 0;
+  for (std::size_t i = i0; i < i1; ++i) {
+    const double xi = x[i];
+    if constexpr (kCheck) {
+      const std::size_t e = ends[i];
+      stale |= static_cast<int>(e < n) & static_cast<int>(x[e < n ? e : n - 1] - xi < radius);
+    }
+    gx[i] = xi;
+    std::size_t j = i + 1;
+    for (std::size_t q = start[i]; q < start[i + 1]; ++q, ++j) r[q] = x[j] - xi;
+  }
+  (void)n, (void)ends, (void)radius;
+  return stale;
+}
+/// The same on a uniform run of band width B (pair (i, i + d) at s0 + B (i - i0) + d - 1): a
+/// loop without inner control flow, which vectorises (AVX2: 4 gathered x[ends[i]]).
+template <std::size_t B, bool kCheck>
+[[gnu::always_inline]] inline int geometry_uniform_body(
+    std::size_t i0, std::size_t i1, std::size_t s0, std::size_t n, const double* __restrict x,
+    const std::uint32_t* __restrict ends, double radius, double* __restrict gx,
+    double* __restrict r) {
+  int stale = 0;
+  for (std::size_t i = i0; i < i1; ++i) {
+    const std::size_t S = s0 + B * (i - i0);
+    if constexpr (kCheck) {
+      const std::size_t e = ends[i];
+      stale |= static_cast<int>(e < n) & static_cast<int>(x[e < n ? e : n - 1] - x[i] < radius);
+    }
+    gx[i] = x[i];
+#pragma GCC unroll 4
+    for (std::size_t d = 1; d <= B; ++d) r[S + d - 1] = x[i + d] - x[i];
+  }
+  (void)n, (void)ends, (void)radius;
+  return stale;
+}
+template <std::size_t B, bool kCheck>
+int geometry_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, std::size_t n,
+                          const double* x, const std::uint32_t* ends, double radius, double* gx,
+                          double* r) {
+  return geometry_uniform_body<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+}
+#ifdef FCTLAB_SPH_X86
+template <std::size_t B, bool kCheck>
+[[gnu::target("avx2")]] int geometry_uniform_avx2(std::size_t i0, std::size_t i1,
+                                                  std::size_t s0, std::size_t n,
+                                                  const double* x, const std::uint32_t* ends,
+                                                  double radius, double* gx, double* r) {
+  return geometry_uniform_body<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+}
+#endif
+template <std::size_t B, bool kCheck>
+int geometry_uniform(std::size_t i0, std::size_t i1, std::size_t s0, std::size_t n,
+                     const double* x, const std::uint32_t* ends, double radius, double* gx,
+                     double* r) {
+#ifdef FCTLAB_SPH_X86
+  if (use_avx2()) return geometry_uniform_avx2<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+#endif
+  return geometry_uniform_base<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+}
+
+/// V_i = m_i / rho_i (m).
+[[gnu::always_inline]] inline void volumes_body(std::size_t n, const double* __restrict m,
+                                                const double* __restrict rho,
+                                                double* __restrict vol) {
+  for (std::size_t i = 0; i < n; ++i) vol[i] = m[i] / rho[i];
+}
+void volumes_base(std::size_t n, const double* m, const double* rho, double* vol) {
+  volumes_body(n, m, rho, vol);
+}
+#ifdef FCTLAB_SPH_X86
+[[gnu::target("avx2")]] void volumes_avx2(std::size_t n, const double* m, const double* rho,
+                                          double* vol) {
+  volumes_body(n, m, rho, vol);
+}
+#endif
+void volumes(std::size_t n, const double* m, const double* rho, double* vol) {
+#ifdef FCTLAB_SPH_X86
+  if (use_avx2()) return volumes_avx2(n, m, rho, vol);
+#endif
+  volumes_base(n, m, rho, vol);
+}
+
+/// Inputs and outputs of the pair sums (pointers into the operator's arrays).
+struct PairSums {
+  std::size_t n = 0;
+  const std::uint32_t* start = nullptr;  // active_start_
+  const std::uint32_t* first = nullptr;  // in_first_
+  const double *r = nullptr, *w = nullptr, *h = nullptr;  // per pair: r, dW/dr, h_ij
+  const double *vol = nullptr, *s = nullptr, *v = nullptr, *rho = nullptr, *m = nullptr,
+               *c = nullptr, *sr2 = nullptr, *L = nullptr;  // per particle
+  double alpha = 0, beta = 0;
+  double *grad = nullptr, *grad_v = nullptr, *acc_visc = nullptr;
+};
+
+/// The pair sums of the kick (grad: sum_j V_j (sigma_j - sigma_i) G_ij in the difference form,
+/// the symmetric form's acceleration; acc_visc: the viscous acceleration) and of the drift
+/// (grad_v: sum_j V_j (v_j - v_i) G_ij), gathered particle by particle: the sum of particle i
+/// takes the terms of its pairs (k, i), k = first[i] .. i - 1 (pair index start[k] + i - k - 1),
+/// then those of its own pairs (i, j), j = i + 1 .. (pair index start[i] + j - i - 1), in a
+/// register, stored once. That is the order in which the former scatter loops (over the pairs,
+/// adding each pair's term to both ends, from zero-filled arrays) gave every sum its terms,
+/// and a pair's term is the same expression of the same numbers at both ends, so every sum is
+/// bitwise what it was; but no sum goes through memory between its terms (the scatter's
+/// store-to-load chains, and the zero fill before each loop, are gone). With kKick and kDrift
+/// both (the full right-hand side) one loop serves both: w, V_j and the indices are loaded once.
+/// (Viscous kick: Pi_ij is computed at both ends, two divisions more per pair; still faster
+/// than the scatter, flyer scene at N = 1e5 with viscosity 14.3 -> 12.0 ns per particle per
+/// right-hand side. Keeping each pair's term for its second end gained under 2 %, within the
+/// noise, for 8 B per pair: not done.)
+/// Returns max |mu_ij| of the pairs (viscous kick), else 0.
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+double pair_sums_body(std::size_t i0, std::size_t i1, const std::uint32_t* __restrict start,
+                      const std::uint32_t* __restrict first, const double* __restrict pr,
+                      const double* __restrict pw, const double* __restrict ph,
+                      const double* __restrict vol, const double* __restrict sp,
+                      const double* __restrict vp, const double* __restrict rh,
+                      const double* __restrict mp, const double* __restrict cp,
+                      const double* __restrict sr2, const double* __restrict L, double alpha,
+                      double beta, double* __restrict gr, double* __restrict gv,
+                      double* __restrict av) {
+  auto Lof = [L](std::size_t i) {
+    if constexpr (kCorrected) {
+      return L[i];
+    } else {
+      (void)L, (void)i;
+      return 1.0;
+    }
+  };
+  // Monaghan's Pi_ab of pair (a, b), a < b, pair index q, when the pair approaches
+  // (v_ab x_ab < 0; false otherwise): both ends' terms use this one expression.
+  auto viscous_Pi = [&](std::size_t a, std::size_t b, std::size_t q, double& Pi, double& mu) {
+    const double r = pr[q];
+    const double vx = -(vp[a] - vp[b]) * r;  // v_ab x_ab, x_ab = x_a - x_b = -r
+    if (!(vx < 0)) return false;
+    const double h = ph[q];
+    mu = h * vx / (r * r + kEtaOverH * kEtaOverH * h * h);  // m/s
+    const double cbar = 0.5 * (cp[a] + cp[b]);
+    Pi = (-alpha * cbar * mu + beta * mu * mu) / (0.5 * (rh[a] + rh[b]));
+    return true;
+  };
+  (void)pr, (void)ph, (void)cp, (void)sr2, (void)alpha, (void)beta, (void)viscous_Pi;
+  double mu_max = 0;
+  for (std::size_t i = i0; i < i1; ++i) {
+    double gi = 0.0, ai = 0.0, di = 0.0;
+    // pairs (k, i), k < i: i is the second particle (G_ik = +w)
+    for (std::size_t k = first[i]; k < i; ++k) {
+      const std::size_t q = start[k] + (i - k - 1);
+      const double w = pw[q];
+      if constexpr (kKick) {
+        if constexpr (kSymmetric) {
+          const double f = -(sr2[k] + sr2[i]) * w * 0.5 * (Lof(k) + Lof(i));
+          gi -= mp[k] * f;  // antisymmetric pair force: -m_k f on the second particle
+        } else {
+          const double d = -(sp[i] - sp[k]) * w;  // paper eqs. 1, 3: both ends get this d
+          gi += vol[k] * d;
+        }
+        if constexpr (kViscous) {
+          double Pi = 0, mu = 0;
+          if (viscous_Pi(k, i, q, Pi, mu)) ai -= mp[k] * Pi * w;  // -m_k Pi G_ik
+        }
+      }
+      if constexpr (kDrift) {
+        const double d = -(vp[i] - vp[k]) * w;  // paper eq. 1
+        di += vol[k] * d;
+      }
+    }
+    // pairs (i, j), j > i: G_ij = -w
+    std::size_t j = i + 1;
+    for (std::size_t q = start[i]; q < start[i + 1]; ++q, ++j) {
+      const double w = pw[q];
+      if constexpr (kKick) {
+        if constexpr (kSymmetric) {
+          // sum_j m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2) L_ij G_ij, G_ij = -w, G_ji = w
+          const double f = -(sr2[i] + sr2[j]) * w * 0.5 * (Lof(i) + Lof(j));
+          gi += mp[j] * f;
+        } else {
+          // paper eqs. 1, 3: sum_j V_j (sigma_j - sigma_i) G_ij; both ends get +(s_j - s_i)(-w)
+          const double d = -(sp[j] - sp[i]) * w;
+          gi += vol[j] * d;
+        }
+        if constexpr (kViscous) {
+          double Pi = 0, mu = 0;
+          if (viscous_Pi(i, j, q, Pi, mu)) {
+            ai += mp[j] * Pi * w;  // -m_j Pi G_ij
+            mu_max = std::max(mu_max, -mu);
+          }
+        }
+      }
+      if constexpr (kDrift) {
+        const double d = -(vp[j] - vp[i]) * w;  // paper eq. 1
+        di += vol[j] * d;
+      }
+    }
+    if constexpr (kKick) {
+      gr[i] = gi;
+      if constexpr (kViscous) av[i] = ai;
+    }
+    if constexpr (kDrift) gv[i] = di;
+    (void)gi, (void)ai, (void)di;
+  }
+  (void)gr, (void)gv, (void)av;
+  return mu_max;
+}
+
+/// The difference form's pair sums (no viscosity) on a uniform run [i0, i1) of band width B
+/// (rebuild_active): the terms and their order of pair_sums_body, at fixed offsets, so that
+/// the loop over i vectorises (the pair (i - d, i) at start[i] - (B - 1) d - 1, (i, i + d) at
+/// start[i] + d - 1, start[i] = start[i0] + B (i - i0)). BM_SphRhs (bar, h = 1.2 dx, B = 2),
+/// min of 5, back to back on the bench machine, N = 1e5: the whole right-hand side took
+/// 12.9-15 ns per particle with the former scatter loops, about 13 with the general gather
+/// loop alone, 7.6-8.1 with this loop, 4.6-5.9 with update_geometry by runs as well.
+template <std::size_t B, bool kKick, bool kDrift>
+[[gnu::always_inline]] inline void pair_sums_uniform_body(
+    std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
+    const double* __restrict vol, const double* __restrict sp, const double* __restrict vp,
+    double* __restrict gr, double* __restrict gv) {
+  for (std::size_t i = i0; i < i1; ++i) {
+    const std::size_t S = s0 + B * (i - i0);
+    double gi = 0.0, di = 0.0;
+#pragma GCC unroll 4
+    for (std::size_t d = B; d >= 1; --d) {  // pairs (k, i), k = i - d ascending
+      const std::size_t k = i - d;
+      const double w = pw[S - (B - 1) * d - 1];
+      if constexpr (kKick) gi += vol[k] * (-(sp[i] - sp[k]) * w);  // paper eqs. 1, 3
+      if constexpr (kDrift) di += vol[k] * (-(vp[i] - vp[k]) * w);  // paper eq. 1
+    }
+#pragma GCC unroll 4
+    for (std::size_t d = 1; d <= B; ++d) {  // pairs (i, j), j = i + d
+      const std::size_t j = i + d;
+      const double w = pw[S + d - 1];
+      if constexpr (kKick) gi += vol[j] * (-(sp[j] - sp[i]) * w);
+      if constexpr (kDrift) di += vol[j] * (-(vp[j] - vp[i]) * w);
+    }
+    if constexpr (kKick) gr[i] = gi;
+    if constexpr (kDrift) gv[i] = di;
+    (void)gi, (void)di;
+  }
+  (void)sp, (void)vp, (void)gr, (void)gv;
+}
+template <std::size_t B, bool kKick, bool kDrift>
+void pair_sums_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, const PairSums& p) {
+  pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
+}
+#ifdef FCTLAB_SPH_X86
+template <std::size_t B, bool kKick, bool kDrift>
+[[gnu::target("avx2")]] void pair_sums_uniform_avx2(std::size_t i0, std::size_t i1,
+                                                    std::size_t s0, const PairSums& p) {
+  pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
+}
+#endif
+template <std::size_t B, bool kKick, bool kDrift>
+void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
+  const std::size_t s0 = p.start[i0];
+#ifdef FCTLAB_SPH_X86
+  if (use_avx2()) return pair_sums_uniform_avx2<B, kKick, kDrift>(i0, i1, s0, p);
+#endif
+  pair_sums_uniform_base<B, kKick, kDrift>(i0, i1, s0, p);
+}
+
+/// All pair sums: the uniform runs by pair_sums_uniform (difference form without viscosity),
+/// the particles between them, and everything else, by pair_sums_body.
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+double pair_sums(const PairSums& p, std::span<const UniformRun> runs) {
+  auto general = [&p](std::size_t i0, std::size_t i1) {
+    return pair_sums_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+        i0, i1, p.start, p.first, p.r, p.w, p.h, p.vol, p.s, p.v, p.rho, p.m, p.c, p.sr2, p.L,
+        p.alpha, p.beta, p.grad, p.grad_v, p.acc_visc);
+  };
+  if constexpr (kSymmetric || kViscous) {
+    (void)runs;
+    return general(0, p.n);
+  } else {
+    std::size_t i = 0;
+    for (const UniformRun& run : runs) {
+      general(i, run.begin);
+      switch (run.width) {
+        case 1: pair_sums_uniform<1, kKick, kDrift>(run.begin, run.end, p); break;
+        case 2: pair_sums_uniform<2, kKick, kDrift>(run.begin, run.end, p); break;
+        case 3: pair_sums_uniform<3, kKick, kDrift>(run.begin, run.end, p); break;
+        default: pair_sums_uniform<4, kKick, kDrift>(run.begin, run.end, p); break;
+      }
+      i = run.end;
+    }
+    general(i, p.n);
+    return 0.0;
+  }
+}
+
+/// Inputs and outputs of the derivative pass.
+struct Derivatives {
+  std::size_t n = 0;
+  const double *grad = nullptr, *grad_v = nullptr, *acc_visc = nullptr, *L = nullptr;
+  const double *v = nullptr, *rho = nullptr, *M = nullptr, *rho0 = nullptr;
+  double *dx = nullptr, *dv = nullptr, *ds = nullptr, *drho = nullptr;
+};
+
+/// The derivatives from the pair sums (with the ghosts' terms), one pass over the particles:
+///   kick   dv/dt = L grad / rho (difference form, paper eq. 3) or grad (symmetric), + the
+///          viscous acceleration;
+///   drift  dx/dt = v, dsigma/dt = M (rho0/rho) dv/dx, drho/dt = -rho dv/dx, dv/dx = L grad_v.
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+[[gnu::always_inline]] inline void derivatives_body(
+    std::size_t n, const double* __restrict gr, const double* __restrict gv,
+    const double* __restrict av, const double* __restrict L, const double* __restrict vp,
+    const double* __restrict rh, const double* __restrict M, const double* __restrict r0,
+    double* __restrict dx, double* __restrict dv, double* __restrict ds,
+    double* __restrict dr) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double Li = kCorrected ? L[i] : 1.0;
+    if constexpr (kKick) {
+      double acc = kSymmetric ? gr[i] : Li * gr[i] / rh[i];  // m/s^2
+      if constexpr (kViscous) acc += av[i];
+      dv[i] = acc;
+    }
+    if constexpr (kDrift) {
+      const double dvdx = Li * gv[i];        // 1/s
+      dx[i] = vp[i];                         // m/s
+      ds[i] = M[i] * (r0[i] / rh[i]) * dvdx;  // Pa/s
+      dr[i] = -rh[i] * dvdx;                 // kg/(m^3 s)
+    }
+  }
+  (void)gr, (void)gv, (void)av, (void)L, (void)vp, (void)M, (void)r0;
+  (void)dx, (void)dv, (void)ds, (void)dr;
+}
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+void derivatives_base(const Derivatives& d) {
+  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+      d.n, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
+}
+#ifdef FCTLAB_SPH_X86
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+[[gnu::target("avx2")]] void derivatives_avx2(const Derivatives& d) {
+  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+      d.n, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
+}
+#endif
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+void derivatives(const Derivatives& d) {
+#ifdef FCTLAB_SPH_X86
+  if (use_avx2()) return derivatives_avx2<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d);
+#endif
+  derivatives_base<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d);
+}
+
+}  // namespace
+
+void SphDiscretisation::update_geometry(std::span<const double> x) {
+  // One pass over the particles does what were three (each O(N); measured with perf at
+  // N = 1e5 they were 5 % (NeighbourList::stale), 2 % (the copy of the positions) and 8 % (the
+  // distances, over the pair list) of the right-hand side): the list's validity, the copy of
+  // the positions for the reuse test of evaluate(), the pair distances; by uniform runs
+  // (rebuild_active), where the pass vectorises: it went from 17-31 % of the right-hand
+  // side (N = 1e5, perf; scalar) to 17 %, about 1 ns per particle. Two passes (the test,
+  // then the distances) were slower at N >= 1e5. A stale list is rebuilt and the pass
+  // repeated on the new pairs (rare: kSkin).
+  auto pass = [&]<bool kCheck>() {
+    const std::size_t n = n_;
+    const double* xp = x.data();
+    const std::uint32_t* ends = list_.window_ends().data();
+    const std::uint32_t* start = active_start_.data();
+    double* gx = geometry_x_.data();
+    double* r = pair_r_.data();
+    const double radius = support_radius_;
+    int stale = 0;
+    std::size_t i = 0;
+    for (const UniformRun& run : uniform_runs_) {
+      stale |= geometry_general<kCheck>(i, run.begin, n, xp, ends, radius, start, gx, r);
+      const std::size_t s0 = start[run.begin];
+      const auto uniform = [&]<std::size_t B>() {
+        return geometry_uniform<B, kCheck>(run.begin, run.end, s0, n, xp, ends, radius, gx, r);
+      };
+      switch (run.width) {
+        case 1:
+          stale |= uniform.template operator()<1>();
+          break;
+        case 2:
+          stale |= uniform.template operator()<2>();
+          break;
+        case 3:
+          stale |= uniform.template operator()<3>();
+          break;
+        default:
+          stale |= uniform.template operator()<4>();
+          break;
+      }
+      i = run.end;
+    }
+    stale |= geometry_general<kCheck>(i, n, n, xp, ends, radius, start, gx, r);
+    return stale != 0;
+  };
+  if (pass.template operator()<true>()) {
+    list_.build(x);
+    rebuild_active();  // new pairs, new runs; may grow pair_r_
+    pass.template operator()<false>();
+  }
+  const std::size_t np = active_.size();
+  kernel_->dW_batch(std::span(pair_r_).first(np), std::span(active_h_).first(np),
+                    std::span(pair_dw_).first(np));
+  geometry_valid_ = true;
+}
 
 template <bool kSymmetric, bool kCorrected, bool kViscous>
 void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<double> dydt,
@@ -249,40 +731,23 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
   const auto x = y.subspan(0, n), v = y.subspan(n, n), s = y.subspan(2 * n, n),
              rho = y.subspan(3 * n, n);
   const std::vector<double>& m = p_.mass;
-  refresh_neighbours(x);
   ++stats_.rhs_evals;
 
-  // 1. Ghost states, kernel derivatives of the real pairs and of the (real, ghost) pairs.
-  for (GhostSet* g : active_ghosts_) g->update(t, x, v, s, rho, m);
-  const std::size_t np = active_.size();
+  // 1. Pair geometry, ghost states, kernel derivatives of the (real, ghost) pairs.
   // The pair geometry depends on the positions only: when they are bitwise those of the last
   // evaluation (the drift half of a leapfrog step after its kick half), it is reused: one
   // distance pass and one dW_batch per step instead of two (with it, dW_batch is 8 % of an
-  // SPH leapfrog + FCT step at N = 1e5, measured with perf; bitwise the same numbers).
+  // SPH leapfrog + FCT step at N = 1e5, measured with perf; bitwise the same numbers). The
+  // neighbour list was checked (and rebuilt if stale) at exactly these positions when the
+  // geometry was computed, and a rebuild invalidates the geometry: a reuse needs no check.
   if (!geometry_valid_ ||
       std::memcmp(x.data(), geometry_x_.data(), n * sizeof(double)) != 0) {
-    for (std::size_t k = 0; k < np; ++k) pair_r_[k] = x[active_[k].j] - x[active_[k].i];
-    kernel_->dW_batch(std::span(pair_r_).first(np), std::span(active_h_).first(np),
-                      std::span(pair_dw_).first(np));
-    std::copy(x.begin(), x.end(), geometry_x_.begin());
-    geometry_valid_ = true;
+    update_geometry(x);
   }
+  for (GhostSet* g : active_ghosts_) g->update(t, x, v, s, rho, m);
   // Volumes V_i = m_i / rho_i (m), once per particle instead of twice per pair.
-  double* __restrict vol = vol_.data();
-  for (std::size_t i = 0; i < n; ++i) vol[i] = m[i] / rho[i];
-  // The pair loops below run particle by particle over active_start_ (pairs (i, j), j > i):
-  // the sums of particle i are kept in a register and stored once, where a loop over the
-  // pairs in one sequence re-loads and re-stores them through memory for every pair (a
-  // store-to-load dependency chain; measured with perf at N = 1e5 before: the pair loops were
-  // 61 % of the SPH right-hand side, those stores its hottest instructions; the divisions
-  // m_j / rho_j, two per pair, are now one per particle). Every sum receives its terms in the
-  // same order as the pair sequence (pairs (k, i), k < i, from the earlier particles first,
-  // then i's own in list order), so the results are bitwise those of the single loop.
-  const std::uint32_t* __restrict start = active_start_.data();
-  const NeighbourPair* __restrict pj = active_.data();
-  const double* __restrict pr = pair_r_.data();
-  const double* __restrict pw = pair_dw_.data();
-  const double* __restrict ph = active_h_.data();
+  volumes(n, m.data(), rho.data(), vol_.data());
+  const double* __restrict vol = vol_.data();
   for (GhostSet* g : active_ghosts_) {
     const int c = g->count();
     for (int a = 0; a < c; ++a) {
@@ -293,19 +758,23 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
     }
     kernel_->dW_batch(g->r, g->h, g->dw);
   }
+  // The pair loops gather particle by particle over the bands of rebuild_active (pair_sums).
+  const std::uint32_t* __restrict start = active_start_.data();
+  const std::uint32_t* __restrict first = in_first_.data();
+  const double* __restrict pr = pair_r_.data();
+  const double* __restrict pw = pair_dw_.data();
 
   // 2. Gradient correction L_i = 1 / sum_j V_j (x_j - x_i) G_ij (= 1 / sum_j V_j r (-w)).
   if constexpr (kCorrected) {
-    std::fill(norm_.begin(), norm_.end(), 0.0);
     double* __restrict nm = norm_.data();
-    for (std::size_t i = 0; i < n; ++i) {  // pair loop, particle by particle (see step 1)
-      double ni = nm[i];
-      for (std::size_t k = start[i]; k < start[i + 1]; ++k) {
-        const std::size_t j = pj[k].j;
-        const double rw = -pr[k] * pw[k];
-        ni += vol[j] * rw;
-        nm[j] += vol[i] * rw;
+    for (std::size_t i = 0; i < n; ++i) {  // gathered, as the pair sums of step 3
+      double ni = 0.0;
+      for (std::size_t k = first[i]; k < i; ++k) {
+        const std::size_t q = start[k] + (i - k - 1);
+        ni += vol[k] * (-pr[q] * pw[q]);
       }
+      std::size_t j = i + 1;
+      for (std::size_t q = start[i]; q < start[i + 1]; ++q, ++j) ni += vol[j] * (-pr[q] * pw[q]);
       nm[i] = ni;
     }
     for (GhostSet* g : active_ghosts_) {
@@ -333,59 +802,45 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
     }
   };
 
-  // 3. Kick: dv/dt.
+  // 3. The pair sums: kick (grad_, acc_visc_) and drift (grad_v_), in one loop when both are
+  // asked for (the full right-hand side), alone for rhs_part; the same sums either way.
+  if constexpr (kSymmetric) {
+    // sigma_i / rho_i^2 once per particle (the numbers the pair terms computed inline)
+    for (std::size_t i = 0; i < n; ++i) sym_[i] = s[i] / (rho[i] * rho[i]);
+  }
+  PairSums ps;
+  ps.n = n;
+  ps.start = start;
+  ps.first = first;
+  ps.r = pr;
+  ps.w = pw;
+  ps.h = active_h_.data();
+  ps.vol = vol;
+  ps.s = s.data();
+  ps.v = v.data();
+  ps.rho = rho.data();
+  ps.m = m.data();
+  ps.c = p_.c.data();
+  ps.sr2 = sym_.data();
+  ps.L = L_.data();
+  ps.alpha = options_.alpha;
+  ps.beta = options_.beta;
+  ps.grad = grad_.data();
+  ps.grad_v = grad_v_.data();
+  ps.acc_visc = acc_visc_.data();
+  double mu_max = 0;
+  if (kick && drift) {
+    mu_max = pair_sums<kSymmetric, kCorrected, kViscous, true, true>(ps, uniform_runs_);
+  } else if (kick) {
+    mu_max = pair_sums<kSymmetric, kCorrected, kViscous, true, false>(ps, uniform_runs_);
+  } else if (drift) {
+    pair_sums<kSymmetric, kCorrected, kViscous, false, true>(ps, uniform_runs_);
+  }
+
+  // 4. Kick: the ghosts' terms, the wall force.
   if (kick) {
-    const auto a = dydt.subspan(n, n);
     const double alpha = options_.alpha, beta = options_.beta;
-    double mu_max = 0;
     double wall_force = 0;  // Pa: sum_i m_i (ghost part of dv_i/dt), prescribed walls only
-    // grad_ holds sum_j V_j (sigma_j - sigma_i) G_ij (difference form) or the acceleration
-    // (symmetric form); acc_visc_ the viscous acceleration.
-    std::fill(grad_.begin(), grad_.end(), 0.0);
-    if constexpr (kViscous) std::fill(acc_visc_.begin(), acc_visc_.end(), 0.0);
-    double* __restrict gr = grad_.data();
-    double* __restrict av = acc_visc_.data();
-    const double* __restrict sp = s.data();
-    const double* __restrict rh = rho.data();
-    const double* __restrict vp = v.data();
-    const double* __restrict mp = m.data();
-    const double* __restrict cp = p_.c.data();
-    for (std::size_t i = 0; i < n; ++i) {  // pair loop, particle by particle (see step 1)
-      double gi = gr[i];
-      double ai = 0;
-      if constexpr (kViscous) ai = av[i];
-      for (std::size_t k = start[i]; k < start[i + 1]; ++k) {
-        const std::size_t j = pj[k].j;
-        const double w = pw[k];
-        if constexpr (kSymmetric) {
-          // sum_j m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2) L_ij G_ij, G_ij = -w, G_ji = w
-          const double P = sp[i] / (rh[i] * rh[i]) + sp[j] / (rh[j] * rh[j]);
-          const double f = -P * w * 0.5 * (Lof(i) + Lof(j));
-          gi += mp[j] * f;
-          gr[j] -= mp[i] * f;
-        } else {
-          // paper eqs. 1, 3: sum_j V_j (sigma_j - sigma_i) G_ij; both ends get +(s_j - s_i)(-w)
-          const double d = -(sp[j] - sp[i]) * w;
-          gi += vol[j] * d;
-          gr[j] += vol[i] * d;
-        }
-        if constexpr (kViscous) {
-          const double r = pr[k];
-          const double vx = -(vp[i] - vp[j]) * r;  // v_ij x_ij, x_ij = x_i - x_j = -r
-          if (vx < 0) {
-            const double h = ph[k];
-            const double mu = h * vx / (r * r + kEtaOverH * kEtaOverH * h * h);  // m/s
-            const double cbar = 0.5 * (cp[i] + cp[j]);
-            const double Pi = (-alpha * cbar * mu + beta * mu * mu) / (0.5 * (rh[i] + rh[j]));
-            ai += mp[j] * Pi * w;     // -m_j Pi G_ij
-            av[j] -= mp[i] * Pi * w;  // -m_i Pi G_ji
-            mu_max = std::max(mu_max, -mu);
-          }
-        }
-      }
-      gr[i] = gi;
-      if constexpr (kViscous) av[i] = ai;
-    }
     for (GhostSet* g : active_ghosts_) {
       const int c = g->count();
       const double sg = g->sign();
@@ -427,11 +882,6 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
         }
       }
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      double acc = kSymmetric ? grad_[i] : Lof(i) * grad_[i] / rho[i];  // m/s^2
-      if constexpr (kViscous) acc += acc_visc_[i];
-      a[i] = acc;
-    }
     if constexpr (!kSymmetric) {
       // The difference form is not conservative, so no part of its sum is "the wall force":
       // take the traction of the face particle's stress (rate of momentum +sigma at a right
@@ -444,21 +894,8 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
     boundary_force_ = wall_force;
   }
 
-  // 4. Drift: dx/dt = v, dsigma/dt = M (rho0/rho) dv/dx, drho/dt = -rho dv/dx.
+  // 5. Drift: the ghosts' terms.
   if (drift) {
-    std::fill(grad_.begin(), grad_.end(), 0.0);
-    double* __restrict gr = grad_.data();
-    const double* __restrict vp = v.data();
-    for (std::size_t i = 0; i < n; ++i) {  // pair loop, particle by particle (see step 1)
-      double gi = gr[i];
-      for (std::size_t k = start[i]; k < start[i + 1]; ++k) {
-        const std::size_t j = pj[k].j;
-        const double d = -(vp[j] - vp[i]) * pw[k];  // paper eq. 1
-        gi += vol[j] * d;
-        gr[j] += vol[i] * d;
-      }
-      gr[i] = gi;
-    }
     for (GhostSet* g : active_ghosts_) {
       const int c = g->count();
       const double sg = g->sign();
@@ -470,16 +907,32 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
           const auto k = static_cast<std::size_t>(kk);
           sum += g->volume[k] * (g->v[k] - v[i]) * g->dw[q] * sg;
         }
-        grad_[i] += sum;
+        grad_v_[i] += sum;
       }
     }
-    const auto dx = dydt.subspan(0, n), ds = dydt.subspan(2 * n, n), dr = dydt.subspan(3 * n, n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dvdx = Lof(i) * grad_[i];                // 1/s
-      dx[i] = v[i];                                          // m/s
-      ds[i] = p_.modulus[i] * (p_.rho0[i] / rho[i]) * dvdx;  // Pa/s
-      dr[i] = -rho[i] * dvdx;                                // kg/(m^3 s)
-    }
+  }
+
+  // 6. The derivatives (kick: dv/dt; drift: dx/dt, dsigma/dt, drho/dt), one pass.
+  Derivatives dd;
+  dd.n = n;
+  dd.grad = grad_.data();
+  dd.grad_v = grad_v_.data();
+  dd.acc_visc = acc_visc_.data();
+  dd.L = L_.data();
+  dd.v = v.data();
+  dd.rho = rho.data();
+  dd.M = p_.modulus.data();
+  dd.rho0 = p_.rho0.data();
+  dd.dx = dydt.data();
+  dd.dv = dydt.data() + n;
+  dd.ds = dydt.data() + 2 * n;
+  dd.drho = dydt.data() + 3 * n;
+  if (kick && drift) {
+    derivatives<kSymmetric, kCorrected, kViscous, true, true>(dd);
+  } else if (kick) {
+    derivatives<kSymmetric, kCorrected, kViscous, true, false>(dd);
+  } else if (drift) {
+    derivatives<kSymmetric, kCorrected, kViscous, false, true>(dd);
   }
 }
 

@@ -71,6 +71,11 @@ struct SphOptions {
   static SphOptions read(const Scene& scene, Params& method);
 };
 
+/// A run of particles with uniform neighbour bands (SphDiscretisation::rebuild_active).
+struct UniformRun {
+  std::uint32_t begin = 0, end = 0, width = 0;
+};
+
 class SphDiscretisation final : public Discretisation {
  public:
   SphDiscretisation(const Scene& scene, const SphOptions& options);
@@ -121,7 +126,9 @@ class SphDiscretisation final : public Discretisation {
   template <bool kSymmetric, bool kCorrected, bool kViscous>
   void evaluate(double t, std::span<const double> y, std::span<double> dydt, bool kick,
                 bool drift);
-  void refresh_neighbours(std::span<const double> x);
+  /// Pair geometry at positions x (pair_r_, pair_dw_, geometry_x_), with the neighbour list's
+  /// staleness check (and rebuild) in the same pass.
+  void update_geometry(std::span<const double> x);
   void rebuild_active();
 
   SphOptions options_;
@@ -139,11 +146,18 @@ class SphDiscretisation final : public Discretisation {
   /// active_ grouped by its first particle (the list is built i by i): the pairs (i, j) of
   /// particle i are active_[active_start_[i] .. active_start_[i + 1]) (n + 1 offsets)
   std::vector<std::uint32_t> active_start_;
+  /// the first particle k < i paired with i (i if none): the pairs (k, i) of particle i are
+  /// k = in_first_[i] .. i - 1, at active_start_[k] + i - k - 1 (bands; rebuild_active checks)
+  std::vector<std::uint32_t> in_first_;
+  /// Particles [begin, end) whose pairs are all (i - w, i) .. (i, i + w), band width w, with
+  /// predecessors of the same band (rebuild_active): the pair sums' vectorised loop.
+  std::vector<UniformRun> uniform_runs_;
   std::vector<double> active_h_, pair_r_, pair_dw_;
   std::vector<GhostSet> ghosts_;
   std::vector<GhostSet*> active_ghosts_;
   Contact contact_;
-  std::vector<double> L_, norm_, grad_, acc_visc_;  ///< per particle scratch
+  std::vector<double> L_, norm_, grad_, grad_v_, acc_visc_;  ///< per particle scratch
+  std::vector<double> sym_;  ///< sigma_i / rho_i^2 (symmetric form only)
   std::vector<double> vol_;  ///< V_i = m_i / rho_i of the current right-hand side, m
   /// Positions of the last pair geometry (pair_r_, pair_dw_), m: a leapfrog step evaluates its
   /// kick and drift halves at the same positions, so the second reuses the first's geometry.
