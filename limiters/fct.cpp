@@ -273,6 +273,18 @@ template <bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit>
   }
 }
 
+/// m_i of the streaming kernels: exactly 1 without masses (kUnit), so that x / m_i and
+/// m_i x are x itself and the unit-mass instances perform the paper's arithmetic.
+template <bool kUnit>
+[[gnu::always_inline]] inline double mass_of(const double* ms, std::ptrdiff_t i) {
+  if constexpr (kUnit) {
+    (void)ms, (void)i;
+    return 1.0;
+  } else {
+    return ms[i];
+  }
+}
+
 /// R+/- = min(1, Q+/- / P+/-), 1 where P+/- = 0 (Zalesak 1979, eqs. of Sec. III), with
 /// Q+ = m (u_max - u_low) >= 0, Q- = m (u_min - u_low) <= 0.
 [[gnu::always_inline]] inline void zalesak_r(double mi, double hi, double lo, double ul, double pp,
@@ -332,14 +344,7 @@ template <bool kUnit, FctLimiter kLimiter>
                        options.sign_from_diffused || options.form == FctForm::explicit_;
   const bool open = options.open_ends && !kZalesak;  // Zalesak has no end rule
 #endif
-  const auto m = [&](idx i) {
-    if constexpr (kUnit) {
-      (void)i;
-      return 1.0;
-    } else {
-      return ms[i];
-    }
-  };
+  const auto m = [&](idx i) { return mass_of<kUnit>(ms, i); };
   // m_{k+1/2} = min(m_k, m_{k+1}) (fct.hpp, "Masses").
   const auto mh = [&](idx k) {
     if constexpr (kUnit) {
@@ -782,14 +787,7 @@ template <bool kUnit, bool kPrev>
       return ul[i];
     }
   };
-  const auto m = [&](idx i) {
-    if constexpr (kUnit) {
-      (void)i;
-      return 1.0;
-    } else {
-      return ms[i];
-    }
-  };
+  const auto m = [&](idx i) { return mass_of<kUnit>(ms, i); };
   // Prelimiting: +A into i while u_low_{i+1} > u_low_i is diffusive (as the general form).
   const auto pre = [&](idx k) {
     const double f = a[k];
