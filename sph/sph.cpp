@@ -246,7 +246,8 @@ void SphDiscretisation::rebuild_active() {
   uniform_runs_.clear();
   std::size_t run_begin = 0, run_width = 0;
   auto close_run = [&](std::size_t end) {
-    if (run_width >= 1 && run_width <= kMaxUniformWidth && end - run_begin >= kMinRun &&
+    if (uniform_runs_on_ && run_width >= 1 && run_width <= kMaxUniformWidth &&
+        end - run_begin >= kMinRun &&
         uniform_runs_.size() < uniform_runs_.capacity()) {
       uniform_runs_.push_back({static_cast<std::uint32_t>(run_begin),
                                static_cast<std::uint32_t>(end),
@@ -273,6 +274,11 @@ void SphDiscretisation::rebuild_active() {
       active_ghosts_.push_back(&g);
     }
   }
+}
+
+void SphDiscretisation::set_uniform_runs(bool on) {
+  uniform_runs_on_ = on;
+  rebuild_active();  // the runs (and the pair geometry, recomputed at the next evaluation)
 }
 
 std::vector<FieldRange> SphDiscretisation::fields() const {

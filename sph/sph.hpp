@@ -119,6 +119,11 @@ class SphDiscretisation final : public Discretisation {
   const std::vector<GhostSet>& ghost_sets() const { return ghosts_; }
   /// L_i of the last right-hand side (all 1 without gradient correction).
   std::span<const double> gradient_normalisation() const { return L_; }
+  /// The fixed-shape vectorised pair loops over uniform runs (rebuild_active) on or off; off,
+  /// every particle takes the general gathered loop. The numbers are the same either way
+  /// (tests/test_sph.cpp compares the bits); for tests and timing.
+  void set_uniform_runs(bool on);
+  std::size_t uniform_run_count() const { return uniform_runs_.size(); }
 
  private:
   using Evaluator = void (SphDiscretisation::*)(double, std::span<const double>,
@@ -152,6 +157,7 @@ class SphDiscretisation final : public Discretisation {
   /// Particles [begin, end) whose pairs are all (i - w, i) .. (i, i + w), band width w, with
   /// predecessors of the same band (rebuild_active): the pair sums' vectorised loop.
   std::vector<UniformRun> uniform_runs_;
+  bool uniform_runs_on_ = true;  ///< set_uniform_runs
   std::vector<double> active_h_, pair_r_, pair_dw_;
   std::vector<GhostSet> ghosts_;
   std::vector<GhostSet*> active_ghosts_;

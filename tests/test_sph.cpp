@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <string>
@@ -238,6 +239,42 @@ TEST(Sph, KickAndDriftPartsMatchTheFullRightHandSide) {
   for (std::size_t i = 0; i < y.size(); ++i) {
     const bool in_kick = i >= n && i < 2 * n;
     EXPECT_EQ(full[i], in_kick ? kick[i] : drift[i]) << i;
+  }
+}
+
+TEST(Sph, UniformRunLoopsGiveTheBitsOfTheGeneralLoop) {
+  // The pair sums and the pair geometry take fixed-shape vectorised loops on uniform runs
+  // (the interior of each body) and the general gathered loop elsewhere; switched off, every
+  // particle takes the general one. Right-hand sides after the impact, and whole runs through
+  // the impact and the reflection, must be bitwise the same, for the forms that use them.
+  const auto same = [](std::span<const double> a, std::span<const double> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  };
+  for (const std::vector<std::string>& o :
+       {std::vector<std::string>{}, {"method.sph.gradient_correction=true"},
+        {"method.stabilisation=fct", "method.sph.gradient_correction=true"},
+        {"method.stabilisation=fct", "method.spacing=0.25e-3", "method.sph.h_over_dx=1.9"},
+        {"method.stabilisation=viscosity"}}) {
+    SCOPED_TRACE(o.empty() ? std::string("pure") : o.front() + (o.size() > 1 ? " ..." : ""));
+    auto fast = build(o);
+    auto general = build(o);
+    general->sph->set_uniform_runs(false);
+    EXPECT_EQ(general->sph->uniform_run_count(), 0u);
+    fast->integrator->advance_to(6e-6, nullptr);
+    general->integrator->advance_to(6e-6, nullptr);
+    EXPECT_TRUE(same(fast->integrator->state(), general->integrator->state()));
+    const std::vector<double> y(fast->integrator->state().begin(), fast->integrator->state().end());
+    std::vector<double> f1(y.size()), f2(y.size());
+    fast->d->rhs(6e-6, y, f1);
+    general->d->rhs(6e-6, y, f2);
+    EXPECT_TRUE(same(f1, f2));
+    fast->d->rhs_part(6e-6, y, f1, Discretisation::Part::kick);
+    general->d->rhs_part(6e-6, y, f2, Discretisation::Part::kick);
+    EXPECT_TRUE(same(f1, f2));
+    EXPECT_GT(fast->sph->uniform_run_count(), 0u);  // the fast loops really ran
+    fast->integrator->advance_to(28e-6, nullptr);
+    general->integrator->advance_to(28e-6, nullptr);
+    EXPECT_TRUE(same(fast->integrator->state(), general->integrator->state()));
   }
 }
 
