@@ -154,7 +154,9 @@ class ZalesakWorkspace {
 /// Scratch arrays, sized on first use and reused (no allocation in the time loop).
 class FctWorkspace {
  public:
-  std::vector<double> diffused, flux, limited, a, b, c;
+  /// Block scratch of the streaming kernels (V-bar, F^c; Zalesak's A, R+, R-), or n-sized
+  /// scratch of the ring form.
+  std::vector<double> diffused, flux, limited, a, b;
   std::vector<Pair> pairs;   ///< the ring's pairs, for FctLimiter::zalesak on a ring
   ZalesakWorkspace zalesak;  ///< for FctLimiter::zalesak
 };

@@ -179,15 +179,8 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
     } else {
       for (const auto& b : p_.bodies) chains_.push_back({b.first, b.count, b.c / b.dx});
     }
-    const std::size_t longest = bonded_ ? n_ : [&] {
-      std::size_t m = 0;
-      for (const auto& b : p_.bodies) m = std::max(m, b.count);
-      return m;
-    }();
-    for (auto* a : {&fct_work_.diffused, &fct_work_.flux, &fct_work_.limited, &fct_work_.a,
-                    &fct_work_.b, &fct_work_.c}) {
-      a->reserve(longest);
-    }
+    // fct_work_ sizes its block scratch on the first correction (limiters/fct.hpp), as the FD
+    // solver's does: a few KB, whatever the chain length.
   }
 }
 

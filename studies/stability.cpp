@@ -470,22 +470,15 @@ std::string report(const std::string& name, const std::string& description, cons
       md += "\n";
     }
   }
-  if (!not_applicable.empty()) {
-    md += "## Combinations not applicable (not run)\n\n";
-    for (const auto& [label, why] : not_applicable) md += fmt::format("- `{}`: {}\n", label, short_message(why, 300));
-    md += "\n";
-  }
-  return md;
+  std::vector<std::pair<std::string, std::string>> shortened;
+  for (const auto& [label, why] : not_applicable) shortened.emplace_back(label, short_message(why, 300));
+  return md + not_applicable_section(shortened);
 }
 
 }  // namespace
 
 int run_stability_study(Params& root, const std::string& file, const StudyOptions& options) {
-  const fs::path base = fs::path(file).parent_path();
-  const std::string name =
-      root.get<std::string>("study", fs::path(file).stem().string(), "study name (default output folder)");
-  const std::string description =
-      root.get<std::string>("description", "", "what the study measures and how to run it");
+  const auto [base, name, description] = read_study_header(root, file);
   const auto common = read_set_list(root, "set");
   Test test;
   {
@@ -580,7 +573,6 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
       for (std::size_t k = 0; k < c.grid.size(); ++k) {
         try {
           if (c.mode == "spacing_limits") {
-            read_scene_file(c.scene.string(), join_sets({common, c.sets, c.grid[k].sets, options.extra_sets}));
             build_simulation(read_scene_file(c.scene.string(),
                                              join_sets({common, c.sets, c.grid[k].sets, options.extra_sets})));
           } else {

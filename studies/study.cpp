@@ -82,10 +82,9 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
   std::string out_dir = options.out_dir;
   const std::vector<std::string>& extra_sets = options.extra_sets;
   const bool quiet = options.quiet;
-  const fs::path base = fs::path(file).parent_path();
-  const std::string stem = fs::path(file).stem().string();
-  const std::string name = root.get<std::string>("study", stem, "study name (default output folder)");
-  root.get<std::string>("description", "", "what the study measures and how to run it");
+  const study::StudyHeader header = study::read_study_header(root, file);
+  const fs::path& base = header.base;
+  const std::string& name = header.name;
   const std::string scene_rel = root.require<std::string>("scene", "scene file, relative to the study");
   const fs::path scene = base / scene_rel;
   const auto common = read_set_list(root, "set");

@@ -38,6 +38,24 @@ std::vector<std::string> read_text_list(Params& p, const std::string& key, const
   return v;
 }
 
+StudyHeader read_study_header(Params& root, const std::string& file) {
+  StudyHeader h;
+  h.base = fs::path(file).parent_path();
+  h.name = root.get<std::string>("study", fs::path(file).stem().string(),
+                                 "study name (default output folder)");
+  h.description =
+      root.get<std::string>("description", "", "what the study measures and how to run it");
+  return h;
+}
+
+std::string not_applicable_section(
+    const std::vector<std::pair<std::string, std::string>>& not_applicable) {
+  if (not_applicable.empty()) return "";
+  std::string md = "## Combinations not applicable (not run)\n\n";
+  for (const auto& [label, why] : not_applicable) md += fmt::format("- `{}`: {}\n", label, why);
+  return md + "\n";
+}
+
 std::vector<std::string> read_set_list(Params& p, const std::string& key) {
   return read_text_list(p, key, "overrides PATH=VALUE, as with --set", "PATH=VALUE overrides",
                         "a PATH=VALUE text");

@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/diagnostics.hpp"
@@ -33,6 +34,20 @@
 namespace fctlab::study {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// The keys every study file starts with: `study` (its name, default the file's stem: the
+/// default output folder) and `description`; `base` is the file's folder, which the study's
+/// relative paths (scenes, plot scripts) are taken from.
+struct StudyHeader {
+  std::filesystem::path base;
+  std::string name, description;
+};
+StudyHeader read_study_header(Params& root, const std::string& file);
+
+/// The report section "Combinations not applicable (not run)": one line per (label, reason);
+/// empty when there are none.
+std::string not_applicable_section(
+    const std::vector<std::pair<std::string, std::string>>& not_applicable);
 
 /// A list of scalars at `key` as texts (one scalar counts as a list of one); empty when
 /// absent. Errors say "expected a list of <list_of>" and "item i is not <item>".

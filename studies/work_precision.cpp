@@ -338,22 +338,13 @@ std::string report_markdown(const std::string& name, const std::string& descript
     }
     if (!fails.empty()) md += "### Runs that did not complete\n\n" + fails + "\n";
   }
-  if (!not_applicable.empty()) {
-    md += "## Combinations not applicable (not run)\n\n";
-    for (const auto& [label, why] : not_applicable) md += fmt::format("- `{}`: {}\n", label, why);
-    md += "\n";
-  }
-  return md;
+  return md + not_applicable_section(not_applicable);
 }
 
 }  // namespace
 
 int run_work_precision_study(Params& root, const std::string& file, const StudyOptions& options) {
-  const fs::path base = fs::path(file).parent_path();
-  const std::string name =
-      root.get<std::string>("study", fs::path(file).stem().string(), "study name (default output folder)");
-  const std::string description =
-      root.get<std::string>("description", "", "what the study measures and how to run it");
+  const auto [base, name, description] = read_study_header(root, file);
   const auto scenes = read_scenes(root, base);
   const auto common = read_set_list(root, "set");
   Params grid_block = root.child("grid", "the method grid: discretisations, stabilisations, "
