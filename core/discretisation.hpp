@@ -138,6 +138,11 @@ class Discretisation {
                          std::span<double> y_new) {
     (void)t_new, (void)dt, (void)y_old, (void)y_new;
   }
+  /// Throws NumericalError when the state `y` at time t has left the range where the
+  /// discretisation means anything (an inverted or collapsed Lagrangian cell), a failure the
+  /// finite-state and energy tests do not see. Called by the run after every step (O(N));
+  /// the default accepts every state.
+  virtual void check_state(double t, std::span<const double> y) const { (void)t, (void)y; }
   /// True when post_step changes the state (integrators that cannot call it refuse to run).
   virtual bool needs_post_step() const { return false; }
   /// Samples for profiles.csv and the error norms.

@@ -61,7 +61,14 @@ class RunObserver final : public StepObserver {
     for (std::size_t i = 0; i < y.size(); ++i) {
       if (!std::isfinite(y[i])) fail_non_finite(t, dt, step, y, i);
     }
+    try {
+      d_.check_state(t, y);
+    } catch (const NumericalError&) {
+      check_energy(t, step, y);  // a blow-up that has also tangled the grid: name the blow-up
+      throw;
+    }
     if ((step & 15) == 0) check_energy(t, step, y);
+    if ((step & (kCrawlWindow - 1)) == 0) check_crawl(t, step);
     if (g_interrupt.load()) throw Interrupted{};
     if (progress_ && (step & 63) == 0) {
       const auto now = Clock::now();
@@ -115,6 +122,26 @@ class RunObserver final : public StepObserver {
         std::abs(y[worst]), worst - v.offset, v.size, d_.name()));
   }
 
+  /// Step-size collapse (every kCrawlWindow steps): a run whose steps have shrunk so far that
+  /// the rest of it would take more than kMaxSteps steps at the rate of the last window is
+  /// stopped, rather than left to crawl for days. A single small step (one that lands on an
+  /// output time) cannot trigger it: the test uses the mean step of the whole window.
+  static constexpr long kCrawlWindow = 4096;  // a power of 2 (the mask above)
+  static constexpr double kMaxSteps = 1e9;
+  void check_crawl(double t, long step) {
+    const double mean_dt = (t - window_t_) / static_cast<double>(kCrawlWindow);
+    const bool first = window_step_ < 0;
+    window_t_ = t;
+    window_step_ = step;
+    if (first) return;
+    const double remaining = t_end_ - t;
+    if (remaining <= 0 || mean_dt * kMaxSteps >= remaining) return;
+    throw NumericalError(fmt::format(
+        "step size collapse at t = {:.6e} s, step {}: the last {} steps averaged dt = {:.3e} s, "
+        "so the remaining {:.3e} s would take more than {:.0e} steps (discretisation {})",
+        t, step, kCrawlWindow, mean_dt, remaining, kMaxSteps, d_.name()));
+  }
+
   const Discretisation& d_;
   const ExactSolution* exact_;
   double e0_;
@@ -123,6 +150,8 @@ class RunObserver final : public StepObserver {
   bool progress_;
   bool shown_ = false;
   Clock::time_point start_, last_{};
+  double window_t_ = 0;    ///< time at the start of the current crawl window, s
+  long window_step_ = -1;  ///< its step number (-1: none yet)
 };
 
 nlohmann::json error_json(const FieldError& e) {

@@ -147,6 +147,9 @@ class GodunovFv final : public Discretisation {
   void post_step(double t_new, double dt, std::span<const double> y_old,
                  std::span<double> y_new) override;
   bool needs_post_step() const override;
+  /// A cell whose strain puts it below kMinLengthRatio of its reference length (J = 1 + eps,
+  /// the J its density uses) is a NumericalError (fd/staggered_grid.hpp).
+  void check_state(double t, std::span<const double> y) const override;
   std::vector<ProfilePoint> profile(std::span<const double> y) const override;
   Totals totals(std::span<const double> y) const override;
   std::vector<std::string> components() const override;

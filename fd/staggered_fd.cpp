@@ -202,6 +202,15 @@ double StaggeredFd::max_stable_dt(std::span<const double> y) const {
   return dt;
 }
 
+void StaggeredFd::check_state(double t, std::span<const double> y) const {
+  const double* x = y.data();
+  for (std::size_t j = 0; j < grid_.cells(); ++j) {
+    const std::uint32_t i = grid_.left_node[j];
+    const double ratio = (x[i + 1] - x[i]) / grid_.cell_dX[j];  // J = dx / dX = rho0 / rho
+    if (ratio < kMinLengthRatio) check_length_ratio(grid_, "fd", j, ratio, t);
+  }
+}
+
 double StaggeredFd::momentum(std::span<const double> y) const {
   const std::size_t nn = grid_.nodes();
   double p = 0;

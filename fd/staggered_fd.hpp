@@ -90,6 +90,9 @@ class StaggeredFd final : public Discretisation {
   void post_step(double t_new, double dt, std::span<const double> y_old,
                  std::span<double> y_new) override;
   bool needs_post_step() const override { return fct_.has_value() || !contact_.empty(); }
+  /// A cell compressed below kMinLengthRatio of its reference length, or inverted
+  /// (fd/staggered_grid.hpp), is a NumericalError.
+  void check_state(double t, std::span<const double> y) const override;
   std::vector<ProfilePoint> profile(std::span<const double> y) const override;
   Totals totals(std::span<const double> y) const override;
   std::vector<std::string> components() const override;

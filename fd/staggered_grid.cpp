@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+
 namespace fctlab::fd {
 
 StaggeredGrid::StaggeredGrid(const Scene& scene) {
@@ -25,6 +29,7 @@ StaggeredGrid::StaggeredGrid(const Scene& scene) {
     n_cells = g.cell_end;
     n_nodes = g.node_end;
     bodies.push_back(g);
+    body_names.push_back(body.name);
   }
 
   node_X.assign(n_nodes, 0.0);
@@ -124,6 +129,20 @@ void fill_tolerance_scales(const StaggeredGrid& grid, double velocity_scale,
   std::fill(velocities.begin(), velocities.end(), velocity_scale);
   for (std::size_t j = 0; j < stresses.size(); ++j)
     stresses[j] = grid.cell_rho0[j] * grid.cell_c[j] * velocity_scale;  // acoustic: sigma = Z v
+}
+
+void check_length_ratio(const StaggeredGrid& grid, const char* solver, std::size_t j, double ratio,
+                        double t) {
+  if (!(ratio < kMinLengthRatio)) return;  // NaN too: the run's finite-state check names it
+  const std::size_t body = static_cast<std::size_t>(grid.cell_body[j]);
+  const BodyGrid& g = grid.bodies[body];
+  throw NumericalError(fmt::format(
+      "{}: cell {} of body '{}' (reference X = {:.6e} .. {:.6e} m) {} at t = {:.6e} s: "
+      "J = dx / dX = {:.3e}, below the limit {:g}. The compression (strain J - 1) is beyond what "
+      "the linear elastic model represents: the strain is about impact speed / wave speed",
+      solver, j - g.cell_begin, grid.body_names[body], grid.node_X[grid.left_node[j]],
+      grid.node_X[grid.left_node[j] + 1], ratio > 0 ? "collapsed" : "inverted", t, ratio,
+      kMinLengthRatio));
 }
 
 }  // namespace fctlab::fd

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "core/scene.hpp"
@@ -60,6 +61,7 @@ class StaggeredGrid {
   std::size_t cells() const { return cell_dX.size(); }
 
   std::vector<BodyGrid> bodies;
+  std::vector<std::string> body_names;  ///< the scene's body names, by body index
 
   // Nodes.
   std::vector<double> node_X;    ///< reference position, m
@@ -94,5 +96,17 @@ class StaggeredGrid {
 void fill_tolerance_scales(const StaggeredGrid& grid, double velocity_scale,
                            std::span<double> positions, std::span<double> velocities,
                            std::span<double> stresses);
+
+/// The smallest current-to-reference cell length ratio J = dx / dX the Lagrangian solvers
+/// accept. Below it (a compression of 99.9 %: strain -0.999, density 1000 rho0) the linear
+/// elastic model has long stopped meaning anything, and with artificial viscosity, whose
+/// stable step scales with J (fd/viscosity.cpp), the run would crawl towards J = 0 in ever
+/// smaller steps instead of ending. J <= 0 is an inverted cell.
+constexpr double kMinLengthRatio = 1e-3;
+
+/// Throws NumericalError naming cell j (its body, J, the time) when J < kMinLengthRatio:
+/// "collapsed" for 0 < J, "inverted" for J <= 0. `solver` prefixes the message.
+void check_length_ratio(const StaggeredGrid& grid, const char* solver, std::size_t j, double ratio,
+                        double t);
 
 }  // namespace fctlab::fd

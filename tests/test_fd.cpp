@@ -1,7 +1,8 @@
 // The staggered-grid Lagrangian FD solver (fd/): grid numbering and masses, the operator and its
 // kick/drift parts, exactness of the leapfrog at Courant number 1, contact at separable
 // interfaces, end conditions, bonded interfaces, the viscosity and FCT stabilisations, the
-// required accuracy on the paper's flyer scene (issue 3), conservation, and parameter errors.
+// required accuracy on the paper's flyer scene (issue 3), conservation, parameter errors, and
+// the collapsed/inverted-cell failure of the run loop.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include "core/errors.hpp"
 #include "core/exact.hpp"
 #include "core/integrator.hpp"
+#include "core/run.hpp"
 #include "core/scene.hpp"
 #include "fd/register.hpp"
 #include "fd/staggered_fd.hpp"
@@ -684,4 +686,107 @@ TEST(FdParams, DefaultsAreResolvedAndBadValuesAreInputErrors) {
   FdRun v({"method.viscosity.alpha=0.5"});
   EXPECT_EQ(v.d->components().size(), 2u);
   ASSERT_FALSE(v.file.warnings().empty());
+}
+
+// --------------------------------------------------------------------------------------------
+// Collapsed and inverted cells. A flyer at 20 km/s (three times steel's wave speed) compresses
+// the impact cells past J = dx / dX = 0. Without viscosity the Lagrangian grid inverts (J < 0,
+// negative densities in the output, as before this check); with viscosity, whose stable step
+// scales with J, the run crawled towards J = 0 in ever smaller steps and never ended. Both must
+// end as numerical failures (exit status 3) naming the cell.
+
+RunResult run_scene(const std::vector<std::string>& sets) {
+  register_fd();
+  Simulation sim = build_simulation(read_scene(load_scene_string(kFlyer, "test_fd.yaml", sets)));
+  RunOptions options;
+  options.quiet = true;
+  return run_simulation(sim, options);
+}
+
+TEST(FdCellCollapse, AnInvertedCellIsANumericalFailure) {
+  for (const char* stab : {"none", "fct"}) {
+    const RunResult r = run_scene({"bodies.0.velocity=20000", std::string("method.stabilisation=") + stab});
+    EXPECT_EQ(r.status, "failed") << stab;
+    EXPECT_EQ(r.exit_status, 3) << stab;
+    EXPECT_NE(r.message.find("inverted"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("body 'flyer'"), std::string::npos) << r.message;
+  }
+}
+
+TEST(FdCellCollapse, ViscosityRunEndsAtTheCollapseInsteadOfCrawling) {
+  const RunResult r = run_scene({"bodies.0.velocity=20000", "method.stabilisation=viscosity"});
+  EXPECT_EQ(r.exit_status, 3);
+  EXPECT_NE(r.message.find("collapsed"), std::string::npos) << r.message;
+  // It stops within the first microsecond (it reached J = 1e-3 at 0.07 us when measured).
+  EXPECT_LT(r.stats.steps, 100000);
+}
+
+TEST(FdCellCollapse, CheckStateAcceptsModerateCompressionAndRejectsCollapse) {
+  FdRun run({});
+  const fd::StaggeredGrid& g = run.fd->grid();
+  std::vector<double> y(run.y0);
+  // Compress cell 3 of the flyer to 1 % of its length (strain -0.99): accepted.
+  const std::size_t i = g.left_node[3];
+  const double dX = g.cell_dX[3];
+  y[i + 1] = y[i] + 0.01 * dX;
+  EXPECT_NO_THROW(run.d->check_state(0.0, y));
+  y[i + 1] = y[i] + 0.5 * fd::kMinLengthRatio * dX;  // below the limit: collapsed
+  try {
+    run.d->check_state(1e-6, y);
+    ADD_FAILURE() << "no error for J = 5e-4";
+  } catch (const NumericalError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cell 3 of body 'flyer'"), std::string::npos) << m;
+    EXPECT_NE(m.find("collapsed"), std::string::npos) << m;
+  }
+  y[i + 1] = y[i] - 0.1 * dX;  // inverted
+  EXPECT_THROW(run.d->check_state(1e-6, y), NumericalError);
+  EXPECT_NO_THROW(run.d->check_state(0.0, run.y0));
+}
+
+TEST(FdCellCollapse, TheExtremeSpeedsOfTheStabilityStudyStillRun) {
+  // 500 m/s, the top of the stability study's speed sweep (strain 0.04): no false alarm.
+  for (const char* stab : {"none", "viscosity", "fct"}) {
+    const RunResult r = run_scene({"bodies.0.velocity=500", std::string("method.stabilisation=") + stab,
+                                   "end_time=10e-6", "output.times=[10e-6]"});
+    EXPECT_EQ(r.status, "completed") << stab << ": " << r.message;
+  }
+}
+
+// The run loop's step-size-collapse guard (core/run.cpp, RunObserver::check_crawl): a run whose
+// steps have shrunk so far that the rest would need more than 1e9 of them is stopped. Here the
+// FD solver's stable step is scaled by 1e-6 (dt = 1e-14 s against 40 us to go).
+class TinyStep final : public Discretisation {
+ public:
+  explicit TinyStep(std::unique_ptr<Discretisation> d) : d_(std::move(d)) {}
+  std::string name() const override { return d_->name(); }
+  std::size_t size() const override { return d_->size(); }
+  std::vector<FieldRange> fields() const override { return d_->fields(); }
+  FieldRange kick_range() const override { return d_->kick_range(); }
+  void initial_state(std::span<double> y) const override { d_->initial_state(y); }
+  void rhs(double t, std::span<const double> y, std::span<double> dydt) override { d_->rhs(t, y, dydt); }
+  double max_stable_dt(std::span<const double> y) const override { return 1e-6 * d_->max_stable_dt(y); }
+  void post_step(double t, double dt, std::span<const double> y_old, std::span<double> y_new) override {
+    d_->post_step(t, dt, y_old, y_new);
+  }
+  bool needs_post_step() const override { return d_->needs_post_step(); }
+  void check_state(double t, std::span<const double> y) const override { d_->check_state(t, y); }
+  std::vector<ProfilePoint> profile(std::span<const double> y) const override { return d_->profile(y); }
+  Totals totals(std::span<const double> y) const override { return d_->totals(y); }
+  std::vector<std::string> components() const override { return d_->components(); }
+
+ private:
+  std::unique_ptr<Discretisation> d_;
+};
+
+TEST(RunLoop, StepSizeCollapseEndsTheRun) {
+  register_fd();
+  Simulation sim = build_simulation(read_scene(load_scene_string(kFlyer, "test_fd.yaml", {})));
+  sim.discretisation = std::make_unique<TinyStep>(std::move(sim.discretisation));
+  RunOptions options;
+  options.quiet = true;
+  const RunResult r = run_simulation(sim, options);
+  EXPECT_EQ(r.exit_status, 3);
+  EXPECT_NE(r.message.find("step size collapse"), std::string::npos) << r.message;
+  EXPECT_LE(r.stats.steps, 3 * 4096);  // caught at the end of its second window
 }

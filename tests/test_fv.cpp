@@ -793,6 +793,20 @@ TEST(FvParams, ForwardEulerOnTheSemiDiscreteFormWarnsAboveHalf) {
 // --------------------------------------------------------------------------------------------
 // The run loop: `method.discretisation: fv` through build_simulation / run_simulation
 
+TEST(FvRunLoop, AnInvertedCellIsANumericalFailure) {
+  // 20 km/s, three times steel's wave speed: the impact cells' strain passes -1 (J = 1 + eps
+  // < 0, negative densities in the output before this check).
+  register_fd();
+  Simulation sim = build_simulation(
+      read_scene(load_scene_string(kFlyer, "flyer.yaml", {"bodies.0.velocity=20000"})));
+  RunOptions options;
+  options.quiet = true;
+  const RunResult r = run_simulation(sim, options);
+  EXPECT_EQ(r.exit_status, 3);
+  EXPECT_NE(r.message.find("fv: cell"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("inverted"), std::string::npos) << r.message;
+}
+
 TEST(FvRunLoop, FlyerSceneRunsAndReportsErrors) {
   register_fd();
   Simulation sim =
