@@ -1012,6 +1012,13 @@ void SphDiscretisation::post_step(double t_new, double dt, std::span<const doubl
   // 2. Particle order (1-D Lagrangian particles never pass each other).
   const std::size_t bad = NeighbourList::first_disorder(x);
   if (bad < n) {
+    // A NaN position also breaks the order: name it as what it is (a blow-up).
+    const std::size_t nan = std::isfinite(x[bad]) ? bad + 1 : bad;
+    if (!std::isfinite(x[nan])) {
+      throw NumericalError(fmt::format("sph: non-finite position ({}) of particle {} at t = {:.6e} s: "
+                                       "the run is unstable",
+                                       x[nan], nan, t_new));
+    }
     throw NumericalError(fmt::format(
         "sph: particles {} and {} crossed at t = {:.6e} s (x = {:.9e} and {:.9e} m)", bad,
         bad + 1, t_new, x[bad], x[bad + 1]));

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -208,6 +209,27 @@ TEST(Sph, DisorderedParticlesStillCarryTheWave) {
   EXPECT_TRUE(std::isfinite(ej.L1));
   EXPECT_LT(ej.L1, 3.0 * er.L1) << ej.L1 / kImpact << " vs " << er.L1 / kImpact;
   EXPECT_LT(ej.overshoot, 0.05);
+}
+
+TEST(Sph, PostStepNamesCrossedParticlesAndNonFinitePositions) {
+  auto s = build({});
+  std::vector<double> y(s->d->size()), y_new(s->d->size());
+  s->d->initial_state(y);
+  const std::size_t i = 40;
+  const auto message = [&](double xi) {
+    y_new = y;
+    y_new[i] = xi;
+    try {
+      s->d->post_step(1e-6, 1e-9, y, y_new);
+    } catch (const NumericalError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(y[i + 2]).find("particles 40 and 41 crossed"), std::string::npos);
+  const std::string nan = message(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_NE(nan.find("non-finite position (nan) of particle 40"), std::string::npos) << nan;
+  EXPECT_EQ(message(y[i]), "no error");
 }
 
 TEST(Sph, BadParametersAreInputErrors) {
