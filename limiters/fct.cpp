@@ -12,6 +12,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace fctlab::limiters {
 namespace {
@@ -204,21 +205,39 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
 // over n-sized scratch arrays (m_half, two flux passes, V-bar, Delta, F^c) plus the final
 // one, i.e. about 13 arrays of n doubles streamed through memory. Here the chain is cut into
 // blocks of kBlock entries, and each block makes three loops:
-//   A. V-bar of the block and its halo (eqs. 6-7, the diffusive fluxes formed in registers);
-//   B. F^c of its interfaces (eqs. 8-9 or 11: the antidiffusive flux and the five Deltas
-//      formed in registers from V~ and V-bar; for Zalesak's limiter, B': the fluxes, R+/- of
-//      the entries and the limited fluxes, as zalesak_limit's chain kernel);
-//   C. V^{n+1} of its entries (eq. 10), written over V~.
-// Only V-bar and F^c are stored, in L1-sized scratch; a flux or a Delta is recomputed by
-// the loop that needs it (the same operation on the same operands: the same bits), since
-// the kernel is limited by its stores, not its arithmetic (perf on the bench machine: the
-// stores of the former six per-block arrays were its hottest instructions). Memory traffic
-// is the minimum: V^n and V~ read once, V^{n+1} written once (and the masses read once when
-// given). The halo (kHalo entries on either side, recomputed by both neighbouring blocks)
-// needs V~ of the last entries of the previous block, which that block has already
-// overwritten with V^{n+1}: it keeps them in `tail` before writing.
-// Only the first and last two interfaces of the chain (where the end rule applies) and the
-// halo before the block take the general per-entry code; everything else is branch-free.
+//   A. V-bar of the block and its halo (eqs. 6-7, the diffusive fluxes formed in registers,
+//      each once: F_{i-1} is a lane shift of the vector of F_i);
+//   B. F^c of its interfaces (eqs. 8-9 or 11: the antidiffusive flux and the Deltas formed in
+//      registers from V~ and V-bar, each Delta once, the limiter's Delta_{k-2} .. Delta_{k+2}
+//      lane shifts of three consecutive vectors of them, SlidingDeltas; for Zalesak's
+//      limiter, B': the fluxes, R+/- of the entries and the limited fluxes, as
+//      zalesak_limit's chain kernel);
+//   C. V^{n+1} of its entries (eq. 10), written over V~; fused with B (with B's last loop for
+//      Zalesak) on the interior (correct_fused): each vector of F^c is used at once, and
+//      F^c_{i-1} is a lane shift of it and the previous vector.
+// Only V-bar (and Zalesak's A, R+/-) are stored, in L1-sized scratch, and F^c at the ends of
+// the fused range; a value taken from a register instead of being formed again is the same
+// operation on the same operands: the same bits. These forms use explicit vectors (Vec; GCC
+// vector extensions, 2 / 4 / 8 lanes for the baseline / AVX2 / AVX-512 variants), since a
+// lane shift of a value carried from the previous iteration is not something GCC 12's
+// auto-vectoriser produces. Measured on the bench machine (AMD EPYC, AVX-512, shared: the
+// figures move by 10-20 %), ns per entry at N = 1e4 incl. the benchmark's restoring copy,
+// BM_FctStep / Widened / Zalesak, alternating runs of the two executables: the former three
+// separate loops (F^c stored and reloaded, each Delta and flux formed again from reloaded
+// V-bar and V^n) 0.75-0.84 / 0.93-1.04 / 1.56-1.87; B and C fused 0.61-0.64 / 0.84-0.99 /
+// 1.19-1.25; and with each Delta and diffusive flux formed once 0.54-0.55 / 0.67-0.70 / 1.15
+// (AVX2: 0.97 / 1.17 / 2.05 -> 0.85 / 1.04 / 1.56). Tried and dropped: fusing A into the
+// same loop as well (V-bar stored 4 vectors ahead of the interfaces being limited, which then
+// reload it: 25 % slower, the loads wait for the not yet committed stores; 16 vectors ahead:
+// no gain), and a software prefetch of the next block's V^n and V~ from the fused loop (no
+// gain beyond the noise at N = 1e5, 1e6). Memory traffic is the minimum: V^n and V~ read
+// once, V^{n+1} written once (and the masses read once when given). The halo (kHalo entries
+// on either side, recomputed by both neighbouring blocks) needs V~ of the last entries of the
+// previous block, which that block has already overwritten with V^{n+1}: it keeps them in
+// `tail` before writing.
+// Only the first and last two interfaces of the chain (where the end rule applies), the halo
+// before the block and the fewer than kW interfaces left after the fused vectors take the
+// general per-entry code (or limit_interior); everything else is branch-free.
 
 constexpr std::size_t kBlock = 512;  // entries per block: 2 scratch arrays of ~4 KB (L1)
 constexpr std::size_t kHalo = 8;     // >= 5 = the reach of eq. 11 through V-bar and eq. 6
@@ -273,6 +292,199 @@ template <bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit>
   }
 }
 
+// ---- explicit vectors for the fused loops (GCC vector extensions) ------------------------
+//
+// Vectors of kW doubles: 2 (SSE2, the baseline), 4 (AVX2), 8 (AVX-512); the operations are
+// the element-wise ones of the scalar code (each lane rounds exactly as the scalar operation
+// does), written out so that a value of the neighbouring entry can be taken from a register
+// (shift1) instead of being stored and reloaded. Loads and stores go through memcpy
+// (unaligned). std::min(a, b) is (b < a) ? b : a and std::max(a, b) is (a < b) ? b : a;
+// vmin and vmax are those selects lane by lane (the same result, NaN and signed zeros
+// included), std::abs clears the sign bit, as vabs does.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"  // vectors passed between always-inline helpers only
+#endif
+template <int kW>
+struct Vec;
+template <>
+struct Vec<2> {
+  typedef double d __attribute__((vector_size(16)));
+  typedef long long i __attribute__((vector_size(16)));
+};
+template <>
+struct Vec<4> {
+  typedef double d __attribute__((vector_size(32)));
+  typedef long long i __attribute__((vector_size(32)));
+};
+template <>
+struct Vec<8> {
+  typedef double d __attribute__((vector_size(64)));
+  typedef long long i __attribute__((vector_size(64)));
+};
+
+template <class V>
+[[gnu::always_inline]] inline V vload(const double* p) {
+  V v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class V>
+[[gnu::always_inline]] inline void vstore(double* p, V v) {
+  __builtin_memcpy(p, &v, sizeof v);
+}
+template <class V>
+[[gnu::always_inline]] inline V vbroadcast(double x) {
+  return V{} + x;
+}
+template <class V>
+[[gnu::always_inline]] inline V vmin(V a, V b) {
+  return b < a ? b : a;
+}
+template <class V>
+[[gnu::always_inline]] inline V vmax(V a, V b) {
+  return a < b ? b : a;
+}
+template <int kW>
+[[gnu::always_inline]] inline typename Vec<kW>::d vabs(typename Vec<kW>::d x) {
+  using I = typename Vec<kW>::i;
+  return (typename Vec<kW>::d)((I)x & (I{} + 0x7fffffffffffffffLL));
+}
+/// The lanes of the entries one before those of `cur`: prev's last lane, then cur's first
+/// kW - 1 lanes.
+template <int kW>
+[[gnu::always_inline]] inline typename Vec<kW>::d shift1(typename Vec<kW>::d prev,
+                                                         typename Vec<kW>::d cur) {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return __builtin_shufflevector(prev, cur, (kW - 1 + I)...);
+  }(std::make_index_sequence<kW>{});
+}
+
+/// The lanes of the entries kS before (kS > 0) or -kS after (kS < 0) those of `cur`, from
+/// the neighbouring vector `prev` (kS > 0) or `next` (kS < 0), |kS| <= kW.
+template <int kW, int kS>
+[[gnu::always_inline]] inline typename Vec<kW>::d shift(typename Vec<kW>::d a,
+                                                        typename Vec<kW>::d b) {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return __builtin_shufflevector(a, b, (kS > 0 ? kW - kS + I : -kS + I)...);
+  }(std::make_index_sequence<kW>{});
+}
+
+/// limit_interior for the kW interfaces k .. k+kW-1 at once, as a vector of F^c: the same
+/// operations, lane by lane, in the same order. The Deltas Delta_{k-2} .. Delta_{k+2} (eq. 9)
+/// of the lanes come from `deltas` (SlidingDeltas, below).
+template <int kW, bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit, class Deltas>
+[[gnu::always_inline]] inline typename Vec<kW>::d limit_vector(std::ptrdiff_t k, double eta2,
+                                                               const double* w,
+                                                               const double* __restrict ms,
+                                                               const Deltas& deltas) {
+  using V = typename Vec<kW>::d;
+  const V wk = vload<V>(w + k), wk1 = vload<V>(w + k + 1);
+  V mhk{}, m0{}, m1{};
+  if constexpr (!kUnit) {
+    m0 = vload<V>(ms + k);
+    m1 = vload<V>(ms + k + 1);
+    mhk = vmin(m0, m1);  // m_{k+1/2}
+  }
+  V f;
+  if constexpr (kUnit) {
+    f = eta2 * (wk1 - wk);  // eq. 8
+  } else {
+    f = eta2 * mhk * (wk1 - wk);
+  }
+  const V d0 = deltas.at0(), dm1 = deltas.template at<1>(), dp1 = deltas.template at<-1>();
+  const V one = vbroadcast<V>(1.0), minus_one = vbroadcast<V>(-1.0), zero{};
+  const V sg = (kSignFromDiffused ? d0 : f) >= zero ? one : minus_one;
+  V bound = vabs<kW>(f);
+  if constexpr (kUnit) {
+    bound = vmin(bound, sg * dm1);
+    bound = vmin(bound, sg * dp1);
+    if constexpr (kWidened) {
+      bound = vmin(bound, sg * d0);
+      bound = vmin(bound, sg * deltas.template at<2>());
+      bound = vmin(bound, sg * deltas.template at<-2>());
+    }
+  } else {
+    const V s_lo = sg * m0, s_hi = sg * m1;
+    bound = vmin(bound, s_lo * dm1);
+    bound = vmin(bound, s_hi * dp1);
+    if constexpr (kWidened) {
+      bound = vmin(bound, sg * mhk * d0);
+      bound = vmin(bound, s_lo * deltas.template at<2>());
+      bound = vmin(bound, s_hi * deltas.template at<-2>());
+    }
+  }
+  const V c = sg * vmax(zero, bound);
+  if constexpr (kPrelimit) {
+    return f * d0 < zero ? zero : c;
+  } else {
+    return c;
+  }
+}
+
+/// Delta_j = V-bar_{j+1} - V-bar_j (eq. 9) of three consecutive vectors of interfaces,
+/// [k-kW, k), [k, k+kW), [k+kW, k+2kW), each Delta formed once (one subtraction per interface);
+/// the Deltas k-2 .. k+2 of the limiter are lane shifts of them. Lanes of the outer vectors
+/// beyond the two next to the middle one may read V-bar outside the block's range (scratch
+/// memory, in bounds): they are never used.
+template <int kW>
+struct SlidingDeltas {
+  using V = typename Vec<kW>::d;
+  const double* vb;
+  V prev, cur, next;
+  SlidingDeltas(const double* vbar, std::ptrdiff_t k) : vb(vbar) {
+    prev = delta(k - kW);
+    cur = delta(k);
+  }
+  V delta(std::ptrdiff_t j) const { return vload<V>(vb + j + 1) - vload<V>(vb + j); }
+  void load_next(std::ptrdiff_t k) { next = delta(k + kW); }
+  void advance() {
+    prev = cur;
+    cur = next;
+  }
+  V at0() const { return cur; }
+  /// Delta_{k - kS} of each lane.
+  template <int kS>
+  V at() const {
+    if constexpr (kS > 0) {
+      return shift<kW, kS>(prev, cur);
+    } else {
+      return shift<kW, kS>(cur, next);
+    }
+  }
+};
+
+/// Loops B and C fused on entries [k0, k0 + kW m) within [k0, k1): `limit(k)` gives F^c of
+/// the kW interfaces k .. k+kW-1 as a vector (limit_vector, or Zalesak's C_k A_k), then
+/// V^{n+1}_i = V-bar_i - (F^c_i - F^c_{i-1}) / m_i (eq. 10) of the kW entries with the same
+/// indices, F^c_{i-1} taken from the previous vector by a lane shift (F^c_{k0-1}, computed
+/// before, from fc). F^c is thus neither stored nor reloaded (the last one is stored, for the
+/// entries after the loop). `out` holds V~ on entry, and W = V~ in the phoenical form, so
+/// `limit` may read it: each vector reads W_k .. W_{k+kW} before it writes V^{n+1}_k ..
+/// V^{n+1}_{k+kW-1}, and no later vector reads those. Returns the end k0 + kW m.
+template <int kW, bool kUnit, class Limit>
+[[gnu::always_inline]] inline std::ptrdiff_t correct_fused(std::ptrdiff_t k0, std::ptrdiff_t k1,
+                                                          const Limit& limit,
+                                                          const double* __restrict vb,
+                                                          const double* __restrict ms,
+                                                          double* __restrict fc, double* out) {
+  using V = typename Vec<kW>::d;
+  V prev = vbroadcast<V>(fc[k0 - 1]);  // only its last lane, F^c_{k0-1}, is used
+  const auto step = [&](std::ptrdiff_t k) {
+    const V c = limit(k);
+    const V dc = c - shift1<kW>(prev, c);  // F^c_i - F^c_{i-1}
+    if constexpr (kUnit) {
+      vstore(out + k, vload<V>(vb + k) - dc);  // eq. 10
+    } else {
+      vstore(out + k, vload<V>(vb + k) - dc / vload<V>(ms + k));
+    }
+    prev = c;
+  };
+  std::ptrdiff_t k = k0;
+  for (; k + kW <= k1; k += kW) step(k);
+  if (k > k0) fc[k - 1] = prev[kW - 1];
+  return k;
+}
+
 /// m_i of the streaming kernels: exactly 1 without masses (kUnit), so that x / m_i and
 /// m_i x are x itself and the unit-mass instances perform the paper's arithmetic.
 template <bool kUnit>
@@ -298,7 +510,7 @@ template <bool kUnit>
   rm = pm < 0.0 ? rm_all : 1.0;
 }
 
-template <bool kUnit, FctLimiter kLimiter>
+template <int kW, bool kUnit, FctLimiter kLimiter>
 [[gnu::always_inline]] inline void correct_closed_streaming_body(
     std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
     const FctEtas& eta, const FctOptions& options, FctWorkspace& work) {
@@ -391,7 +603,34 @@ template <bool kUnit, FctLimiter kLimiter>
       }
     };
     for (idx i = iv0; i < ia0; ++i) vbar[i] = vbar_one(i);
-    for (idx i = ia0; i < ia1; ++i) {
+    // Vectors of kW entries: the diffusive flux F_i of each interface (eq. 6) is formed once,
+    // F_{i-1} is its lane shift (the same value as forming it again from V^n_{i-1}, V^n_i).
+    idx ia = ia0;
+    if (ia1 - ia0 >= kW) {
+      using V = typename Vec<kW>::d;
+      const auto flux_vector = [&](idx i) {
+        const V d = vload<V>(vo + i + 1) - vload<V>(vo + i);
+        if constexpr (kUnit) {
+          return V(eta1 * d);  // eq. 6
+        } else {
+          return V(eta1 * vmin(vload<V>(ms + i), vload<V>(ms + i + 1)) * d);
+        }
+      };
+      // Only the last lane, F_{ia0-1}, is used (ia0 >= 1: interface ia0-1 exists).
+      V f_prev = vbroadcast<V>(kUnit ? eta1 * (vo[ia0] - vo[ia0 - 1])
+                                     : eta1 * mh(ia0 - 1) * (vo[ia0] - vo[ia0 - 1]));
+      for (; ia + kW <= ia1; ia += kW) {
+        const V f = flux_vector(ia);
+        const V df = f - shift<kW, 1>(f_prev, f);  // F_i - F_{i-1}
+        if constexpr (kUnit) {
+          vstore(vbar + ia, vload<V>(vv + ia) + df);  // eq. 7
+        } else {
+          vstore(vbar + ia, vload<V>(vv + ia) + df / vload<V>(ms + ia));
+        }
+        f_prev = f;
+      }
+    }
+    for (idx i = ia; i < ia1; ++i) {
       if constexpr (kUnit) {
         vbar[i] = vv[i] + (eta1 * (vo[i + 1] - vo[i]) - eta1 * (vo[i] - vo[i - 1]));
       } else {
@@ -402,6 +641,23 @@ template <bool kUnit, FctLimiter kLimiter>
     }
     for (idx i = ia1; i < iv1; ++i) vbar[i] = vbar_one(i);
 
+    // The next block's halo needs this block's V~, about to be overwritten (a block that is
+    // not the last has kBlock >= kHalo entries); called once the interfaces before the block
+    // (the halo) have read tail.
+    const auto save_tail = [&] {
+      if (e < n) {
+        const idx t0 = e - static_cast<idx>(kHalo);
+        for (idx i = 0; i < static_cast<idx>(kHalo); ++i) tail[i] = vv[t0 + i];
+      }
+    };
+    // C. Paper eq. 10: V^{n+1}_i = V-bar_i - (F^c_i - F^c_{i-1}) / m_i, one entry.
+    const auto correct_one = [&](idx i) {
+      if constexpr (kUnit) {
+        vv[i] = vbar[i] - (fc[i] - fc[i - 1]);
+      } else {
+        vv[i] = vbar[i] - (fc[i] - fc[i - 1]) / ms[i];
+      }
+    };
     if constexpr (kZalesak) {
       // B'. Zalesak (1979) on the chain's pairs (k, k+1), as zalesak_limit's chain kernel with
       // low order u_low = V-bar and no V^n in the bounds (correct_chain): A_k = -F_k with F_k
@@ -445,13 +701,38 @@ template <bool kUnit, FctLimiter kLimiter>
                   rp[nf], rm[nf]);
       }
       // C_k = min(R+_k, R-_{k+1}) for A > 0, min(R-_k, R+_{k+1}) for A < 0 (A = 0 stays 0).
-      for (idx k = kc0; k < kc1; ++k) {
+      const auto limit_one = [&](idx k) {
         const double f = af[k];
         const bool up = f > 0.0;
         const double rp0 = rp[k], rm0 = rm[k], rp1 = rp[k + 1], rm1 = rm[k + 1];
         const double cf = std::min(up ? rp0 : rm0, up ? rm1 : rp1) * f;
-        fc[k] = -(f != 0.0 ? cf : f);
+        return -(f != 0.0 ? cf : f);
+      };
+      // The same, kW interfaces at once (correct_fused).
+      const auto limit = [&](idx k) {
+        using V = typename Vec<kW>::d;
+        const V f = vload<V>(af + k), zero{};
+        const auto up = f > zero;
+        const V rp0 = vload<V>(rp + k), rm0 = vload<V>(rm + k);
+        const V rp1 = vload<V>(rp + k + 1), rm1 = vload<V>(rm + k + 1);
+        const V cf = vmin(up ? rp0 : rm0, up ? rm1 : rp1) * f;
+        return V(-(f != zero ? cf : f));
+      };
+      const idx kz0 = std::min(std::max(kc0, s), kc1);
+      for (idx k = kc0; k < kz0; ++k) fc[k] = limit_one(k);
+      if (s - 1 < kc0) fc[s - 1] = 0.0;  // no flux crosses the chain's first end
+#ifdef FCTLAB_CHECK_INVARIANTS
+      for (idx i = s; i < e; ++i) {
+        before += m(i) * vv[i];
+        scale += std::abs(m(i) * vv[i]) + std::abs(m(i) * vbar[i]);
       }
+#endif
+      save_tail();
+      // B' (its last loop) + C fused on [kz0, kf): F^c in registers, V^{n+1} over V~.
+      const idx kf = correct_fused<kW, kUnit>(kz0, kc1, limit, vbar, ms, fc, vv);
+      for (idx k = kf; k < kc1; ++k) fc[k] = limit_one(k);
+      if (kc1 < e) fc[e - 1] = 0.0;  // nor the last
+      for (idx i = kf; i < e; ++i) correct_one(i);
     } else {
       // B. Paper eqs. 8, 9, 11: F^c_k = S max[0, min(|F_k|, S Delta_{k-1}, S Delta_{k+1}, ...)].
       // The general form, with the end rule (fct.hpp, "Chain ends"), as in correct_chain.
@@ -476,43 +757,44 @@ template <bool kUnit, FctLimiter kLimiter>
       const idx ki0 = std::min(std::max({kc0, s, idx{2}}), kc1);
       const idx ki1 = std::max(ki0, std::min(kc1, nf - 2));
       for (idx k = kc0; k < ki0; ++k) fc[k] = limit_one(k);
-      const double* __restrict w = phoenical ? vv : vbar;
+      if (s - 1 < kc0) fc[s - 1] = 0.0;  // no flux crosses the chain's first end
+#ifdef FCTLAB_CHECK_INVARIANTS
+      for (idx i = s; i < e; ++i) {
+        before += m(i) * vv[i];
+        scale += std::abs(m(i) * vv[i]) + std::abs(m(i) * vbar[i]);
+      }
+#endif
+      save_tail();
+      // B + C fused on [ki0, kf): F^c in registers, V^{n+1} written over V~.
+      const double* w = phoenical ? vv : vbar;
+      idx kf = ki0;
+      const auto fused = [&]<bool kSfd, bool kPre>() {
+        SlidingDeltas<kW> deltas(vbar, ki0);
+        const auto limit = [&](idx k) {
+          deltas.load_next(k);
+          const auto c = limit_vector<kW, kUnit, kWidened, kSfd, kPre>(k, eta2, w, ms, deltas);
+          deltas.advance();
+          return c;
+        };
+        kf = correct_fused<kW, kUnit>(ki0, ki1, limit, vbar, ms, fc, vv);
+        limit_interior<kUnit, kWidened, kSfd, kPre>(kf, ki1, eta2, w, vbar, ms, fc);
+      };
       if (sign_from_diffused) {
         if (prelimit) {
-          limit_interior<kUnit, kWidened, true, true>(ki0, ki1, eta2, w, vbar, ms, fc);
+          fused.template operator()<true, true>();
         } else {
-          limit_interior<kUnit, kWidened, true, false>(ki0, ki1, eta2, w, vbar, ms, fc);
+          fused.template operator()<true, false>();
         }
       } else if (prelimit) {
-        limit_interior<kUnit, kWidened, false, true>(ki0, ki1, eta2, w, vbar, ms, fc);
+        fused.template operator()<false, true>();
       } else {
-        limit_interior<kUnit, kWidened, false, false>(ki0, ki1, eta2, w, vbar, ms, fc);
+        fused.template operator()<false, false>();
       }
       for (idx k = ki1; k < kc1; ++k) fc[k] = limit_one(k);
-    }
-    // No flux crosses the chain ends.
-    if (s - 1 < kc0) fc[s - 1] = 0.0;
-    if (kc1 < e) fc[e - 1] = 0.0;
-
-#ifdef FCTLAB_CHECK_INVARIANTS
-    for (idx i = s; i < e; ++i) {
-      before += m(i) * vv[i];
-      scale += std::abs(m(i) * vv[i]) + std::abs(m(i) * vbar[i]);
-    }
-#endif
-    // The next block's halo needs this block's V~, about to be overwritten (a block that is
-    // not the last has kBlock >= kHalo entries).
-    if (e < n) {
-      const idx t0 = e - static_cast<idx>(kHalo);
-      for (idx i = 0; i < static_cast<idx>(kHalo); ++i) tail[i] = vv[t0 + i];
-    }
-    // C. Paper eq. 10: V^{n+1}_i = V-bar_i - (F^c_i - F^c_{i-1}) / m_i.
-    for (idx i = s; i < e; ++i) {
-      if constexpr (kUnit) {
-        vv[i] = vbar[i] - (fc[i] - fc[i - 1]);
-      } else {
-        vv[i] = vbar[i] - (fc[i] - fc[i - 1]) / ms[i];
-      }
+      if (kc1 < e) fc[e - 1] = 0.0;  // nor the last
+      // C. Paper eq. 10 on the entries outside the fused range.
+      for (idx i = s; i < ki0; ++i) correct_one(i);
+      for (idx i = kf; i < e; ++i) correct_one(i);
     }
 #ifdef FCTLAB_CHECK_INVARIANTS
     for (idx i = s; i < e; ++i) {
@@ -585,7 +867,7 @@ template <bool kUnit, FctLimiter kLimiter>
 void correct_closed_streaming_base(std::span<const double> v_old, std::span<double> v,
                                    std::span<const double> mass, const FctEtas& eta,
                                    const FctOptions& options, FctWorkspace& work) {
-  correct_closed_streaming_body<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+  correct_closed_streaming_body<2, kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 }
 
 #ifdef FCTLAB_FCT_X86
@@ -596,13 +878,13 @@ template <bool kUnit, FctLimiter kLimiter>
                                                            const FctEtas& eta,
                                                            const FctOptions& options,
                                                            FctWorkspace& work) {
-  correct_closed_streaming_body<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+  correct_closed_streaming_body<4, kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 }
 template <bool kUnit, FctLimiter kLimiter>
 [[gnu::target("avx512f,avx512vl,avx512dq")]] void correct_closed_streaming_avx512(
     std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
     const FctEtas& eta, const FctOptions& options, FctWorkspace& work) {
-  correct_closed_streaming_body<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+  correct_closed_streaming_body<8, kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 }
 #endif
 
