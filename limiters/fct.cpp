@@ -230,7 +230,22 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
 // same loop as well (V-bar stored 4 vectors ahead of the interfaces being limited, which then
 // reload it: 25 % slower, the loads wait for the not yet committed stores; 16 vectors ahead:
 // no gain), and a software prefetch of the next block's V^n and V~ from the fused loop (no
-// gain beyond the noise at N = 1e5, 1e6). Memory traffic is the minimum: V^n and V~ read
+// gain beyond the noise at N = 1e5, 1e6). For Zalesak, also tried and dropped: all of B' fused
+// with C in one vector loop (A_{k+1} .. A_{k+kW} and R+/- of entries k+1 .. k+kW formed one
+// vector ahead, A_k and R_k by lane shifts, nothing stored but V^{n+1}; bitwise the same on
+// every ISA): min over alternating runs, ns per entry incl. the copy, N = 1e3 / 1e4 / 1e5 /
+// 1e6, AVX-512: 1.12 / 1.06 / 1.22 / 1.83 before, 1.21 / 1.18 / 1.30 / 1.55 fused, i.e.
+// slower wherever the data are in cache. Probably that loop is bound by the FP pipes, not
+// by loads and stores (inferred from its code, about 42 vector FP operations per 8 entries,
+// two of them divisions; the bench VM exposes no cycle counters); the separate loops run
+// the same operations. Carrying V-bar and W by lane shifts instead of three and two loads
+// was slower again (1.33 / 1.29 / 1.42 / 1.72:
+// the shuffles compete with the arithmetic). Pitfalls met on the way: a generic lambda
+// around the fused call is compiled for the default target, not the enclosing AVX-512 one,
+// and GCC 12 did not inline it (vectors split into SSE2 pieces, 3.8 ns per entry); and
+// zalesak_r's select form as `?:` on Vec<8> was expanded lane by lane with branches
+// (-Wvector-operation-performance; 13 ns per entry at 1e5), bit blends by the comparison
+// mask avoid it. Memory traffic is the minimum: V^n and V~ read
 // once, V^{n+1} written once (and the masses read once when given). The halo (kHalo entries
 // on either side, recomputed by both neighbouring blocks) needs V~ of the last entries of the
 // previous block, which that block has already overwritten with V^{n+1}: it keeps them in
