@@ -84,6 +84,8 @@ class RunObserver final : public StepObserver {
       }
     }
   }
+  /// Appended to the instability messages: what the user can change.
+  void set_hint(std::string hint) { hint_ = std::move(hint); }
   void end_line() {
     if (shown_) std::fprintf(stderr, "\n");
     shown_ = false;
@@ -100,8 +102,8 @@ class RunObserver final : public StepObserver {
       }
     }
     throw NumericalError(fmt::format("non-finite {} ({}){} at t = {:.6e} s, step {}, dt = {:.3e} s "
-                                     "(discretisation {}): the run is unstable",
-                                     field, y[i], where, t, step, dt, d_.name()));
+                                     "(discretisation {}): the run is unstable{}",
+                                     field, y[i], where, t, step, dt, d_.name(), hint_));
   }
 
   /// Instability test (cheap, every 16 steps): the total energy may not exceed twice the
@@ -117,9 +119,9 @@ class RunObserver final : public StepObserver {
       if (std::abs(y[i]) > std::abs(y[worst])) worst = i;
     throw NumericalError(fmt::format(
         "instability detected at t = {:.6e} s, step {}: total energy {:.4e} J/m^2 exceeds {:.4e} "
-        "({}); largest |{}| = {:.4e} at index {} of {} (discretisation {})",
+        "({}); largest |{}| = {:.4e} at index {} of {} (discretisation {}){}",
         t, step, e, ref, exact_ ? "twice the exact energy" : "100 x the initial energy", v.name,
-        std::abs(y[worst]), worst - v.offset, v.size, d_.name()));
+        std::abs(y[worst]), worst - v.offset, v.size, d_.name(), hint_));
   }
 
   /// Step-size collapse (every kCrawlWindow steps): a run whose steps have shrunk so far that
@@ -150,6 +152,7 @@ class RunObserver final : public StepObserver {
   bool progress_;
   bool shown_ = false;
   Clock::time_point start_, last_{};
+  std::string hint_;
   double window_t_ = 0;    ///< time at the start of the current crawl window, s
   long window_step_ = -1;  ///< its step number (-1: none yet)
 };
@@ -250,6 +253,13 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   RunObserver observer(d, sim.exact ? &*sim.exact : nullptr, r.initial.energy(), s.end_time,
                        tty && !options.quiet);
+  observer.set_hint(fmt::format(
+      ". Integrator {} at cfl {}: {}; a smaller method.integrator.cfl, or a stabilisation, may run",
+      s.method.integrator.name, format_number(s.method.integrator.cfl),
+      integ.properties().is_explicit
+          ? "every explicit method has its own stable Courant number on each discretisation "
+            "(studies/stability.yaml measures them)"
+          : "an implicit method is stable at large steps but not necessarily accurate there"));
   ProfileTable table;
   std::string exact_text = "time,field,X,value\n";
   g_interrupt.store(false);

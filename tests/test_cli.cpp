@@ -196,6 +196,8 @@ TEST(Cli, UnstableRunStopsWithStatus3AndNamesWhereItFailed) {
   EXPECT_NE(r.err.find("step"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("velocity"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("index"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at cfl 1.2"), std::string::npos) << r.err;  // and what to change
+  EXPECT_NE(r.err.find("method.integrator.cfl"), std::string::npos) << r.err;
   const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(j["status"], "failed");
   EXPECT_LT(j["reached_time"].get<double>(), 28e-6);
