@@ -665,6 +665,19 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
         for (idx i = 0; i < static_cast<idx>(kHalo); ++i) tail[i] = vv[t0 + i];
       }
     };
+    // Once the fluxes of the block's first interfaces are known and before V^{n+1} overwrites
+    // V~: no flux crosses the chain's first end; the conservation check's sum of V~ (with
+    // FCTLAB_CHECK_INVARIANTS); the next block's tail.
+    const auto before_writing = [&] {
+      if (s - 1 < kc0) fc[s - 1] = 0.0;
+#ifdef FCTLAB_CHECK_INVARIANTS
+      for (idx i = s; i < e; ++i) {
+        before += m(i) * vv[i];
+        scale += std::abs(m(i) * vv[i]) + std::abs(m(i) * vbar[i]);
+      }
+#endif
+      save_tail();
+    };
     // C. Paper eq. 10: V^{n+1}_i = V-bar_i - (F^c_i - F^c_{i-1}) / m_i, one entry.
     const auto correct_one = [&](idx i) {
       if constexpr (kUnit) {
@@ -735,14 +748,7 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
       };
       const idx kz0 = std::min(std::max(kc0, s), kc1);
       for (idx k = kc0; k < kz0; ++k) fc[k] = limit_one(k);
-      if (s - 1 < kc0) fc[s - 1] = 0.0;  // no flux crosses the chain's first end
-#ifdef FCTLAB_CHECK_INVARIANTS
-      for (idx i = s; i < e; ++i) {
-        before += m(i) * vv[i];
-        scale += std::abs(m(i) * vv[i]) + std::abs(m(i) * vbar[i]);
-      }
-#endif
-      save_tail();
+      before_writing();
       // B' (its last loop) + C fused on [kz0, kf): F^c in registers, V^{n+1} over V~.
       const idx kf = correct_fused<kW, kUnit>(kz0, kc1, limit, vbar, ms, fc, vv);
       for (idx k = kf; k < kc1; ++k) fc[k] = limit_one(k);
@@ -772,14 +778,7 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
       const idx ki0 = std::min(std::max({kc0, s, idx{2}}), kc1);
       const idx ki1 = std::max(ki0, std::min(kc1, nf - 2));
       for (idx k = kc0; k < ki0; ++k) fc[k] = limit_one(k);
-      if (s - 1 < kc0) fc[s - 1] = 0.0;  // no flux crosses the chain's first end
-#ifdef FCTLAB_CHECK_INVARIANTS
-      for (idx i = s; i < e; ++i) {
-        before += m(i) * vv[i];
-        scale += std::abs(m(i) * vv[i]) + std::abs(m(i) * vbar[i]);
-      }
-#endif
-      save_tail();
+      before_writing();
       // B + C fused on [ki0, kf): F^c in registers, V^{n+1} written over V~.
       const double* w = phoenical ? vv : vbar;
       idx kf = ki0;
