@@ -407,28 +407,39 @@ template <int kW, bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPreli
     f = eta2 * mhk * (wk1 - wk);
   }
   const V d0 = deltas.at0(), dm1 = deltas.template at<1>(), dp1 = deltas.template at<-1>();
-  const V one = vbroadcast<V>(1.0), minus_one = vbroadcast<V>(-1.0), zero{};
-  const V sg = (kSignFromDiffused ? d0 : f) >= zero ? one : minus_one;
+  const V zero{};
+  const auto positive = (kSignFromDiffused ? d0 : f) >= zero;  // S = +1 (eq. 9), lane mask
+  // S x as a sign flip: x XOR (S < 0 ? sign bit : 0). The product by +-1 is exact, so the two
+  // agree bit for bit on every finite x and on infinities and signed zeros; they differ only in
+  // the sign of a NaN x, and a NaN never survives here: min(b, NaN) is b, and once b is NaN
+  // (NaN |F|) max(0, b) is 0 (vmin, vmax select as std::min, std::max do). The flip can run
+  // on any vector ALU, the product only on the multiply pipes; measured (AVX-512, medians of
+  // four alternating runs of the two executables): widened 0.66-0.77 -> 0.64-0.68 ns per
+  // entry at N = 1e3 and 0.74-0.86 -> 0.72-0.79 at 1e5, Boris-Book unchanged (0.53-0.68).
+  using I = typename Vec<kW>::i;
+  const I flip = I(~positive) & (I{} + static_cast<long long>(0x8000000000000000ULL));
+  const auto sx = [flip](V x) { return V(I(x) ^ flip); };
   V bound = vabs<kW>(f);
   if constexpr (kUnit) {
-    bound = vmin(bound, sg * dm1);
-    bound = vmin(bound, sg * dp1);
+    bound = vmin(bound, sx(dm1));
+    bound = vmin(bound, sx(dp1));
     if constexpr (kWidened) {
-      bound = vmin(bound, sg * d0);
-      bound = vmin(bound, sg * deltas.template at<2>());
-      bound = vmin(bound, sg * deltas.template at<-2>());
+      bound = vmin(bound, sx(d0));
+      bound = vmin(bound, sx(deltas.template at<2>()));
+      bound = vmin(bound, sx(deltas.template at<-2>()));
     }
   } else {
-    const V s_lo = sg * m0, s_hi = sg * m1;
-    bound = vmin(bound, s_lo * dm1);
-    bound = vmin(bound, s_hi * dp1);
+    // (S m) Delta of the scalar code is S (m Delta): the rounding of a product is symmetric
+    // in the sign of its operands, so both are +-(m Delta) bit for bit.
+    bound = vmin(bound, sx(m0 * dm1));
+    bound = vmin(bound, sx(m1 * dp1));
     if constexpr (kWidened) {
-      bound = vmin(bound, sg * mhk * d0);
-      bound = vmin(bound, s_lo * deltas.template at<2>());
-      bound = vmin(bound, s_hi * deltas.template at<-2>());
+      bound = vmin(bound, sx(mhk * d0));
+      bound = vmin(bound, sx(m0 * deltas.template at<2>()));
+      bound = vmin(bound, sx(m1 * deltas.template at<-2>()));
     }
   }
-  const V c = sg * vmax(zero, bound);
+  const V c = sx(vmax(zero, bound));  // max(0, b) is never NaN
   if constexpr (kPrelimit) {
     return f * d0 < zero ? zero : c;
   } else {
