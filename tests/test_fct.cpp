@@ -6,8 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -241,6 +242,45 @@ TEST(FctStreaming, BitwiseTheReferenceFormForEveryConfiguration) {
           auto v = random_values(rng, n, -1.0, 1.0);
           for (std::size_t i = 3; i < n; i += 17) v[i] = v[i - 1];  // a flat pair
           for (std::size_t i = 5; i < n; i += 23) v_old[i] = v_old[i - 1] = 0.0;
+          auto v_ref = v;
+          FctWorkspace w1, w2;
+          fct_correct(v_old, v, m, 0.41, c.options(), w1);
+          fct_correct_reference(v_old, v_ref, m, 0.41, c.options(), w2);
+          std::size_t differ = 0, first = n;
+          for (std::size_t i = 0; i < n; ++i) {
+            if (std::memcmp(&v[i], &v_ref[i], sizeof(double)) != 0) {
+              ++differ;
+              first = std::min(first, i);
+            }
+          }
+          EXPECT_EQ(differ, 0u) << c.name() << " masses " << int(mk) << " n " << n
+                                << ": first at " << first;
+        }
+      }
+    }
+  });
+}
+
+TEST(FctStreaming, BitwiseTheReferenceFormWithNonFiniteValues) {
+  // The vector kernels take S x as a sign flip where the reference multiplies by S = +-1
+  // (limiters/fct.cpp, limit_vector): the same bits except for the sign of a NaN, which must
+  // never reach a result. NaNs, infinities and negative zeros scattered through V^n and V~
+  // must therefore give the reference's bits, NaN payloads and signs included, for every
+  // option set, mass kind and variant.
+  on_every_isa([] {
+    std::mt19937_64 rng(99);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    for (const Config& c : all_configs()) {
+      for (Masses mk : {Masses::none, Masses::unequal}) {
+        for (std::size_t n : {40u, 600u, 1100u}) {
+          const auto m = make_masses(mk, n, rng);
+          auto v_old = random_values(rng, n, -1.0, 1.0);
+          auto v = random_values(rng, n, -1.0, 1.0);
+          for (std::size_t i = 7; i < n; i += 97) v[i] = nan;
+          for (std::size_t i = 13; i < n; i += 89) v_old[i] = -nan;
+          for (std::size_t i = 21; i < n; i += 101) v[i] = (i % 2 ? inf : -inf);
+          for (std::size_t i = 30; i < n; i += 53) v[i] = v_old[i] = -0.0;
           auto v_ref = v;
           FctWorkspace w1, w2;
           fct_correct(v_old, v, m, 0.41, c.options(), w1);
