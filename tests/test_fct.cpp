@@ -226,6 +226,25 @@ TEST(FctStreaming, KernelIsaChoice) {
   EXPECT_THROW(set_fct_kernel_isa("sse9"), std::invalid_argument);
 }
 
+/// fct_correct (the streaming kernels) against fct_correct_reference on the same input: the
+/// same bits in every entry, NaN payloads and signs included.
+void expect_bitwise_reference(const Config& c, Masses mk, const std::vector<double>& m,
+                              const std::vector<double>& v_old, std::vector<double> v) {
+  auto v_ref = v;
+  FctWorkspace w1, w2;
+  fct_correct(v_old, v, m, 0.41, c.options(), w1);
+  fct_correct_reference(v_old, v_ref, m, 0.41, c.options(), w2);
+  std::size_t differ = 0, first = v.size();
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (std::memcmp(&v[i], &v_ref[i], sizeof(double)) != 0) {
+      ++differ;
+      first = std::min(first, i);
+    }
+  }
+  EXPECT_EQ(differ, 0u) << c.name() << " masses " << int(mk) << " n " << v.size()
+                        << ": first at " << first;
+}
+
 TEST(FctStreaming, BitwiseTheReferenceFormForEveryConfiguration) {
   // fct_correct runs a blocked streaming kernel (blocks of 512 entries with a halo, the
   // transported values of the previous block's end carried over); fct_correct_reference the
@@ -242,19 +261,7 @@ TEST(FctStreaming, BitwiseTheReferenceFormForEveryConfiguration) {
           auto v = random_values(rng, n, -1.0, 1.0);
           for (std::size_t i = 3; i < n; i += 17) v[i] = v[i - 1];  // a flat pair
           for (std::size_t i = 5; i < n; i += 23) v_old[i] = v_old[i - 1] = 0.0;
-          auto v_ref = v;
-          FctWorkspace w1, w2;
-          fct_correct(v_old, v, m, 0.41, c.options(), w1);
-          fct_correct_reference(v_old, v_ref, m, 0.41, c.options(), w2);
-          std::size_t differ = 0, first = n;
-          for (std::size_t i = 0; i < n; ++i) {
-            if (std::memcmp(&v[i], &v_ref[i], sizeof(double)) != 0) {
-              ++differ;
-              first = std::min(first, i);
-            }
-          }
-          EXPECT_EQ(differ, 0u) << c.name() << " masses " << int(mk) << " n " << n
-                                << ": first at " << first;
+          expect_bitwise_reference(c, mk, m, v_old, v);
         }
       }
     }
@@ -281,19 +288,7 @@ TEST(FctStreaming, BitwiseTheReferenceFormWithNonFiniteValues) {
           for (std::size_t i = 13; i < n; i += 89) v_old[i] = -nan;
           for (std::size_t i = 21; i < n; i += 101) v[i] = (i % 2 ? inf : -inf);
           for (std::size_t i = 30; i < n; i += 53) v[i] = v_old[i] = -0.0;
-          auto v_ref = v;
-          FctWorkspace w1, w2;
-          fct_correct(v_old, v, m, 0.41, c.options(), w1);
-          fct_correct_reference(v_old, v_ref, m, 0.41, c.options(), w2);
-          std::size_t differ = 0, first = n;
-          for (std::size_t i = 0; i < n; ++i) {
-            if (std::memcmp(&v[i], &v_ref[i], sizeof(double)) != 0) {
-              ++differ;
-              first = std::min(first, i);
-            }
-          }
-          EXPECT_EQ(differ, 0u) << c.name() << " masses " << int(mk) << " n " << n
-                                << ": first at " << first;
+          expect_bitwise_reference(c, mk, m, v_old, v);
         }
       }
     }
