@@ -109,6 +109,30 @@ GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
         "0.5; cfl {} will likely blow up (use ssprk2/ssprk3, or method.fv.time one_step)",
         p.key_path("time"), lim_name, format_number(scene.method.integrator.cfl)));
   }
+  if (fct_ && fct_->limiter != lim::FctLimiter::zalesak && time_ == Time::one_step) {
+    // The post-step filter's diffusion (paper eq. 7) adds eta1 times the differences of the
+    // OLD values V^n. On the grid-scale mode (k dX = pi, a zigzag) the one-step update has
+    // the real amplification factor z = 1 - 2 lambda^2 with the Lax-Wendroff correction
+    // (phi = 1, the default under FCT) and z = 1 - 2 lambda with a TVD limiter (phi(-1) = 0:
+    // Godunov); the filter moves it to z - 4 eta1, and where the limiter removes the
+    // antidiffusion (a zigzag) nothing else damps the mode, so the run is stable only for
+    // z - 4 eta1 >= -1:  lambda <= sqrt(1 - 2 eta1)  (Lax-Wendroff),  1 - 2 eta1  (TVD).
+    // Measured on the flyer, constant eta1 = 1/16, 1/8, 1/4: stable to 0.9-0.95, 0.85-0.875,
+    // 0.7-0.75 with Lax-Wendroff (bounds 0.935, 0.866, 0.707), and exactly to 0.875, 0.75,
+    // 0.5 with mc. A warning, as the FD solver's (a stability study may want the blow-up).
+    const double lambda = scene.method.integrator.cfl;
+    const double eta1 = limiters::fct_coefficients(*fct_, lambda).diffusion;
+    const bool lw = limiter_ == lim::TvdLimiter::lax_wendroff;
+    const double bound = lw ? std::sqrt(std::max(0.0, 1.0 - 2.0 * eta1)) : 1.0 - 2.0 * eta1;
+    if (lambda > bound * (1 + 1e-12)) {
+      method.context()->warnings.push_back(fmt::format(
+          "{}: the FCT filter's diffusion eta1 = {:.4g} on the one-step FV update ({}) at "
+          "Courant number {} exceeds the stability bound {} = {:.4g} of the grid-scale mode: "
+          "expect the run to blow up where the limiter removes the antidiffusion",
+          method.key_path("fct"), eta1, lw ? "Lax-Wendroff correction" : "TVD limiter " + lim_name,
+          format_number(lambda), lw ? "sqrt(1 - 2 eta1)" : "1 - 2 eta1", bound));
+    }
+  }
   for (const Body& b : scene.bodies) body_velocity_.push_back(b.velocity);
   velocity_scale_ = scene.velocity_scale();
 

@@ -790,6 +790,40 @@ TEST(FvParams, ForwardEulerOnTheSemiDiscreteFormWarnsAboveHalf) {
   EXPECT_GT(vmax, 1e3);  // the warning is right
 }
 
+TEST(FvParams, PostStepFctFilterWarnsAboveItsGridScaleBound) {
+  // One-step update + the filter's diffusion eta1 = 1/8 (fd/fv_godunov.cpp): stable only for
+  // cfl <= sqrt(1 - 2 eta1) = 0.866 with the Lax-Wendroff correction (the default under FCT)
+  // and cfl <= 1 - 2 eta1 = 0.75 with a TVD limiter; Zalesak's limiter has no such bound.
+  const auto vmax_after = [](FvRun& r, double t) {
+    r.advance(t);
+    double vmax = 0;
+    for (std::size_t j = 0; j < r.fv->grid().cells(); ++j)
+      vmax = std::max(vmax, std::abs(r.y()[r.fv->grid().nodes() + j]));
+    return vmax;
+  };
+  const std::vector<std::string> fct = {"method.stabilisation=fct", "method.fct.limiter=widened"};
+  const auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.end(), fct.begin(), fct.end());
+    return extra;
+  };
+  FvRun lw_ok(with({"method.integrator.cfl=0.85"}));
+  EXPECT_TRUE(lw_ok.file.warnings().empty());
+  EXPECT_LT(vmax_after(lw_ok, 20e-6), 60.0);  // bounded: the impact speed is 50 m/s
+  FvRun lw_bad(with({"method.integrator.cfl=0.9"}));
+  ASSERT_EQ(lw_bad.file.warnings().size(), 1u);
+  EXPECT_NE(lw_bad.file.warnings()[0].find("sqrt(1 - 2 eta1) = 0.866"), std::string::npos)
+      << lw_bad.file.warnings()[0];
+  EXPECT_GT(vmax_after(lw_bad, 20e-6), 1e3);  // the warning is right
+  FvRun mc_ok(with({"method.fv.limiter=mc", "method.integrator.cfl=0.75"}));
+  EXPECT_TRUE(mc_ok.file.warnings().empty());
+  FvRun mc_bad(with({"method.fv.limiter=mc", "method.integrator.cfl=0.8"}));
+  ASSERT_EQ(mc_bad.file.warnings().size(), 1u);
+  EXPECT_NE(mc_bad.file.warnings()[0].find("1 - 2 eta1 = 0.75"), std::string::npos);
+  EXPECT_GT(vmax_after(mc_bad, 20e-6), 1e3);
+  FvRun zalesak({"method.stabilisation=fct", "method.fct.limiter=zalesak", "method.integrator.cfl=1"});
+  EXPECT_TRUE(zalesak.file.warnings().empty());
+}
+
 // --------------------------------------------------------------------------------------------
 // The run loop: `method.discretisation: fv` through build_simulation / run_simulation
 
