@@ -685,7 +685,7 @@ void GodunovFv::check_state(double t, std::span<const double> y) const {
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
   for (std::size_t j = 0; j < nc; ++j) {
     const double ratio = 1.0 + y[nn + nc + j] / grid_.cell_M[j];  // J = 1 + eps, eps = sigma / M
-    if (ratio < kMinLengthRatio) check_length_ratio(grid_, "fv", j, ratio, t);
+    if (ratio < kMinLengthRatio) fail_length_ratio(grid_, "fv", j, ratio, t);
   }
 }
 

@@ -207,7 +207,7 @@ void StaggeredFd::check_state(double t, std::span<const double> y) const {
   for (std::size_t j = 0; j < grid_.cells(); ++j) {
     const std::uint32_t i = grid_.left_node[j];
     const double ratio = (x[i + 1] - x[i]) / grid_.cell_dX[j];  // J = dx / dX = rho0 / rho
-    if (ratio < kMinLengthRatio) check_length_ratio(grid_, "fd", j, ratio, t);
+    if (ratio < kMinLengthRatio) fail_length_ratio(grid_, "fd", j, ratio, t);
   }
 }
 

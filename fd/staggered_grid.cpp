@@ -131,9 +131,8 @@ void fill_tolerance_scales(const StaggeredGrid& grid, double velocity_scale,
     stresses[j] = grid.cell_rho0[j] * grid.cell_c[j] * velocity_scale;  // acoustic: sigma = Z v
 }
 
-void check_length_ratio(const StaggeredGrid& grid, const char* solver, std::size_t j, double ratio,
-                        double t) {
-  if (!(ratio < kMinLengthRatio)) return;  // NaN too: the run's finite-state check names it
+void fail_length_ratio(const StaggeredGrid& grid, const char* solver, std::size_t j, double ratio,
+                       double t) {
   const std::size_t body = static_cast<std::size_t>(grid.cell_body[j]);
   const BodyGrid& g = grid.bodies[body];
   throw NumericalError(fmt::format(

@@ -104,9 +104,10 @@ void fill_tolerance_scales(const StaggeredGrid& grid, double velocity_scale,
 /// smaller steps instead of ending. J <= 0 is an inverted cell.
 constexpr double kMinLengthRatio = 1e-3;
 
-/// Throws NumericalError naming cell j (its body, J, the time) when J < kMinLengthRatio:
+/// Throws the NumericalError for cell j whose J = `ratio` is below kMinLengthRatio (the
+/// callers test it inline, once per cell and step): names the cell, its body, J and the time;
 /// "collapsed" for 0 < J, "inverted" for J <= 0. `solver` prefixes the message.
-void check_length_ratio(const StaggeredGrid& grid, const char* solver, std::size_t j, double ratio,
-                        double t);
+[[noreturn]] void fail_length_ratio(const StaggeredGrid& grid, const char* solver, std::size_t j,
+                                    double ratio, double t);
 
 }  // namespace fctlab::fd

@@ -312,7 +312,7 @@ template <bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit>
 // Vectors of kW doubles: 2 (SSE2, the baseline), 4 (AVX2), 8 (AVX-512); the operations are
 // the element-wise ones of the scalar code (each lane rounds exactly as the scalar operation
 // does), written out so that a value of the neighbouring entry can be taken from a register
-// (shift1) instead of being stored and reloaded. Loads and stores go through memcpy
+// (shift) instead of being stored and reloaded. Loads and stores go through memcpy
 // (unaligned). std::min(a, b) is (b < a) ? b : a and std::max(a, b) is (a < b) ? b : a;
 // vmin and vmax are those selects lane by lane (the same result, NaN and signed zeros
 // included), std::abs clears the sign bit, as vabs does.
@@ -364,16 +364,6 @@ template <int kW>
   using I = typename Vec<kW>::i;
   return (typename Vec<kW>::d)((I)x & (I{} + 0x7fffffffffffffffLL));
 }
-/// The lanes of the entries one before those of `cur`: prev's last lane, then cur's first
-/// kW - 1 lanes.
-template <int kW>
-[[gnu::always_inline]] inline typename Vec<kW>::d shift1(typename Vec<kW>::d prev,
-                                                         typename Vec<kW>::d cur) {
-  return [&]<std::size_t... I>(std::index_sequence<I...>) {
-    return __builtin_shufflevector(prev, cur, (kW - 1 + I)...);
-  }(std::make_index_sequence<kW>{});
-}
-
 /// The lanes of the entries kS before (kS > 0) or -kS after (kS < 0) those of `cur`, from
 /// the neighbouring vector `prev` (kS > 0) or `next` (kS < 0), |kS| <= kW.
 template <int kW, int kS>
@@ -497,7 +487,7 @@ template <int kW, bool kUnit, class Limit>
   V prev = vbroadcast<V>(fc[k0 - 1]);  // only its last lane, F^c_{k0-1}, is used
   const auto step = [&](std::ptrdiff_t k) {
     const V c = limit(k);
-    const V dc = c - shift1<kW>(prev, c);  // F^c_i - F^c_{i-1}
+    const V dc = c - shift<kW, 1>(prev, c);  // F^c_i - F^c_{i-1}
     if constexpr (kUnit) {
       vstore(out + k, vload<V>(vb + k) - dc);  // eq. 10
     } else {
@@ -854,9 +844,14 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
 // exactly as in the baseline code: the results are bitwise the same on every variant
 // (tests/test_fct.cpp runs its bitwise tests on each one the machine has). Measured on the
 // bench machine (AMD EPYC, BM_FctStep, N = 1e5): 2.9 ns per entry for the baseline and 1.7
-// for AVX2 with the former six-array block; with the present three-loop block 1.0 (AVX2)
-// and 0.8-0.9 (AVX-512); studies/bench/RESULTS.md has the current figures.
+// for AVX2 with the former six-array block; with the three-loop block 1.0 (AVX2) and 0.8-0.9
+// (AVX-512); the fused vector form: see the block comment of the streaming kernel, and
+// studies/bench/RESULTS.md for the current figures.
 enum class Isa { baseline, avx2, avx512 };
+/// The variants, narrowest first, with their names (fct_kernel_isa, fct_kernel_isas,
+/// set_fct_kernel_isa).
+constexpr std::pair<Isa, const char*> kIsas[] = {
+    {Isa::baseline, "baseline"}, {Isa::avx2, "avx2"}, {Isa::avx512, "avx512"}};
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #define FCTLAB_FCT_X86 1
@@ -932,39 +927,30 @@ void correct_closed_streaming(std::span<const double> v_old, std::span<double> v
 }  // namespace
 
 std::string fct_kernel_isa() {
-  switch (current_isa()) {
-    case Isa::baseline:
-      return "baseline";
-    case Isa::avx2:
-      return "avx2";
-    case Isa::avx512:
-      return "avx512";
-  }
+  for (const auto& [isa, name] : kIsas)
+    if (isa == current_isa()) return name;
   return "?";
 }
 
 std::vector<std::string> fct_kernel_isas() {
   std::vector<std::string> names;
-  for (Isa isa : {Isa::baseline, Isa::avx2, Isa::avx512}) {
-    if (!isa_supported(isa)) continue;
-    names.push_back(isa == Isa::baseline ? "baseline" : isa == Isa::avx2 ? "avx2" : "avx512");
-  }
+  for (const auto& [isa, name] : kIsas)
+    if (isa_supported(isa)) names.push_back(name);
   return names;
 }
 
 void set_fct_kernel_isa(const std::string& name) {
-  Isa isa = Isa::baseline;
-  if (name == "avx2") {
-    isa = Isa::avx2;
-  } else if (name == "avx512") {
-    isa = Isa::avx512;
-  } else if (name != "baseline") {
-    unknown("FCT kernel instruction set", name, {"baseline", "avx2", "avx512"});
+  std::vector<std::string> all;
+  for (const auto& [isa, isa_name] : kIsas) {
+    all.push_back(isa_name);
+    if (name != isa_name) continue;
+    if (!isa_supported(isa))
+      throw std::invalid_argument("FCT kernel instruction set '" + name +
+                                  "' is not supported by this CPU");
+    isa_choice().store(isa, std::memory_order_relaxed);
+    return;
   }
-  if (!isa_supported(isa))
-    throw std::invalid_argument("FCT kernel instruction set '" + name +
-                                "' is not supported by this CPU");
-  isa_choice().store(isa, std::memory_order_relaxed);
+  unknown("FCT kernel instruction set", name, all);
 }
 
 FctEtas fct_coefficients(const FctOptions& options, double courant) {
