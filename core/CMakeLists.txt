@@ -8,6 +8,7 @@ add_library(fctlab_core
   discretisation.cpp
   integrator.cpp
   sundials_integrator.cpp
+  nvector_fast.cpp
   integrators_arkode.cpp
   integrators_cvode.cpp
   integrators_petsc.cpp

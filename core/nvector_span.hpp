@@ -14,11 +14,16 @@
 
 namespace fctlab::sundials {
 
+/// Reads and writes: a deferred vector (new_deferred_vector) first gives its pending copies
+/// (those of which it is the source, and its own) so that the span may be written at once.
 inline std::span<double> view(N_Vector v) {
   return {N_VGetArrayPointer(v), static_cast<std::size_t>(N_VGetLength(v))};
 }
+const double* read_pointer(N_Vector v);
+/// Reads only: a deferred vector whose values are a pending copy takes the copy first, so
+/// that the span stays valid whatever the solver copies afterwards.
 inline std::span<const double> const_view(N_Vector v) {
-  return {N_VGetArrayPointer(v), static_cast<std::size_t>(N_VGetLength(v))};
+  return {read_pointer(v), static_cast<std::size_t>(N_VGetLength(v))};
 }
 
 /// Replaces the vector operations of a serial N_Vector that the ARKODE time loops use
@@ -33,6 +38,30 @@ inline std::span<const double> const_view(N_Vector v) {
 /// round-off only, which is why only the explicit adapter uses them (SundialsIntegrator::
 /// fast_vector_ops). Call after N_VEnableFusedOps_Serial (which it overrides in part).
 void use_fast_serial_ops(N_Vector v);
+
+/// A serial N_Vector of n entries with the operations of use_fast_serial_ops (fused ones
+/// included) whose copies are deferred: N_VScale(1, x, z) between two of them moves no data
+/// until x is about to change or z is written or read through a pointer, and a copy onto
+/// equal values moves none at all; clones are deferred vectors too. Values, results and
+/// rounding are those of eager copies. Why and how: core/nvector_fast.cpp. Free with
+/// N_VDestroy.
+N_Vector new_deferred_vector(sunindextype n, SUNContext ctx);
+bool is_deferred(N_Vector v);
+/// Whether the explicit adapter builds its state on deferred vectors (default: yes). A
+/// process-wide switch for tests and benchmarks that compare the two (results are bitwise the
+/// same); it applies from the next Integrator::init.
+void set_deferred_copies(bool on);
+bool deferred_copies();
+
+/// Copies of this thread's deferred vectors: recorded without moving data (deferred), not
+/// needed at all (skipped: the target held the values already), and made (data moved: when a
+/// source changed, a pointer was taken, or a copy could not be deferred).
+struct DeferredCopyCounts {
+  long deferred = 0;
+  long skipped = 0;
+  long made = 0;
+};
+DeferredCopyCounts deferred_copy_counts();
 
 struct ContextFree {
   void operator()(SUNContext c) const { SUNContext_Free(&c); }

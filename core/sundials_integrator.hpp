@@ -59,7 +59,8 @@ class SundialsIntegrator : public Integrator {
   virtual std::string flag_name(int flag) const = 0;
   /// True when the fixed step is cfl * max_stable_dt_nonstiff (implicit, IMEX, MRI slow).
   virtual bool step_from_nonstiff() const { return false; }
-  /// True when the solver may run on sundials::use_fast_serial_ops. Only the explicit
+  /// True when the solver may run on sundials::use_fast_serial_ops, with deferred copies
+  /// (sundials::new_deferred_vector, unless sundials::set_deferred_copies(false)). Only the explicit
   /// (ERK) adapter says yes: the Newton-Krylov solves of the implicit, IMEX and MRI adapters
   /// at a fixed step on the FD impact are sensitive to the round-off of the reductions
   /// (measured: with the four-partial-sum dot products, ark_imex's first Newton solve at the

@@ -220,8 +220,16 @@ void step(benchmark::State& state, const std::string& integrator) {
 }
 void BM_StepBuiltinSsprk3(benchmark::State& s) { step(s, "ssprk3"); }
 void BM_StepSundialsSsprk3(benchmark::State& s) { step(s, "ssprk3_sundials"); }  // ARKODE ERKStep
+/// The same with eager copies (the packaged serial vector's behaviour): what the deferred
+/// copies of the ERK adapter's vectors save (core/nvector_fast.cpp).
+void BM_StepSundialsSsprk3EagerCopies(benchmark::State& s) {
+  fctlab::sundials::set_deferred_copies(false);
+  step(s, "ssprk3_sundials");
+  fctlab::sundials::set_deferred_copies(true);
+}
 BENCHMARK(BM_StepBuiltinSsprk3)->Apply(sizes);
 BENCHMARK(BM_StepSundialsSsprk3)->Apply(sizes);
+BENCHMARK(BM_StepSundialsSsprk3EagerCopies)->Apply(sizes);
 
 /// SUNDIALS' packaged serial N_Vector operations against the compiled replacements that the
 /// ERK adapter installs (sundials::use_fast_serial_ops, core/nvector_span.hpp), on the two

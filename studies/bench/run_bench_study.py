@@ -307,6 +307,11 @@ def main():
             ok = ("yes" if s / b <= ARKODE_OVER_BUILTIN else "no") if n == 100000 else ""
             w(f"| ARKODE ssprk3 step within 15 % of built-in, N = {n:.0e}{mark} | "
               f"{(s / b - 1) * 100:+.0f} % ({s / n:.2f} vs {b / n:.2f} ns/point) | {ok} |")
+    for n in sizes:
+        b, e = t("BM_StepBuiltinSsprk3", n), t("BM_StepSundialsSsprk3EagerCopies", n)
+        if b and e:
+            w(f"| (for reference: the ARKODE step with eager copies, N = {n:.0e}) | "
+              f"{(e / b - 1) * 100:+.0f} % ({e / n:.2f} ns/point) | |")
     for k, v in flat.items():
         w(f"| {k[3:]} cost per point flat from 1e3 to 1e7 (max/min < {SCALING_FLATNESS:g}) | "
           f"{v:.2f} | {'yes' if v < SCALING_FLATNESS else 'no'} |")

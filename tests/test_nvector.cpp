@@ -1,0 +1,275 @@
+// The serial N_Vector layer of the explicit ARKODE adapter (core/nvector_span.hpp,
+// core/nvector_fast.cpp): deferred copies must behave exactly as eager ones, and ERKStep must
+// give the same bits with them as without, while moving fewer vectors.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/integrator.hpp"
+#include "core/nvector_span.hpp"
+#include "test_integrator_problems.hpp"
+
+namespace fs = fctlab::sundials;
+using fctlab::Integrator;
+using fctlab::StepObserver;
+using fctlab::testing::build;
+using fctlab::testing::WaveGrid;
+
+namespace {
+
+bool same_bits(std::span<const double> a, std::span<const double> b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+struct ContextGuard {
+  SUNContext ctx = nullptr;
+  ContextGuard() {
+    if (SUNContext_Create(nullptr, &ctx) != 0) ctx = nullptr;
+  }
+  ~ContextGuard() {
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+/// A random sequence of the operations ERKStep and its relatives use, run on deferred vectors
+/// and on plain serial vectors with the same (fast) operations: after every operation each
+/// deferred vector must hold the plain one's values. They are compared through a dot product
+/// with a fixed probe (a read that moves nothing, so the pending copies stay pending) and,
+/// every few operations, element by element through const_view (which materialises them).
+TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
+  ContextGuard g;
+  ASSERT_NE(g.ctx, nullptr);
+  constexpr sunindextype n = 37;
+  constexpr int nv = 6;
+  fs::Vector proto(fs::new_deferred_vector(n, g.ctx));
+  ASSERT_TRUE(proto && fs::is_deferred(proto.get()));
+  fs::Vector plain_proto(N_VNew_Serial(n, g.ctx));
+  N_VEnableFusedOps_Serial(plain_proto.get(), SUNTRUE);
+  fs::use_fast_serial_ops(plain_proto.get());
+  std::vector<fs::Vector> d, p;
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto fill = [&](N_Vector a, N_Vector b) {
+    auto va = fs::view(a);
+    auto vb = fs::view(b);
+    for (sunindextype i = 0; i < n; ++i) va[i] = vb[i] = u(rng);
+  };
+  for (int k = 0; k < nv; ++k) {
+    d.emplace_back(N_VClone(proto.get()));
+    p.emplace_back(N_VClone(plain_proto.get()));
+    ASSERT_TRUE(fs::is_deferred(d.back().get()));
+    fill(d.back().get(), p.back().get());
+  }
+  fs::Vector probe(N_VClone(plain_proto.get()));
+  for (double& x : fs::view(probe.get())) x = u(rng);
+  const auto before = fs::deferred_copy_counts();
+  std::uniform_int_distribution<int> pick(0, nv - 1), op(0, 13);
+  const auto check = [&](int step, int o) {
+    for (int k = 0; k < nv; ++k) {
+      const double a = N_VDotProd(d[k].get(), probe.get());
+      const double b = N_VDotProd(p[k].get(), probe.get());
+      ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "vector " << k << " after step " << step << ", op " << o;
+    }
+  };
+  for (int step = 0; step < 20000; ++step) {
+    const int o = op(rng);
+    const int x = pick(rng), y = pick(rng), z = pick(rng);
+    const double a = u(rng), b = u(rng);
+    const auto both = [&](auto f) {
+      f(d);
+      f(p);
+    };
+    switch (o) {
+      case 0:
+      case 1:
+      case 2:  // copies, the operation being deferred: three times as likely as the others
+        both([&](auto& v) { N_VScale(1.0, v[x].get(), v[z].get()); });
+        break;
+      case 3:
+        both([&](auto& v) { N_VScale(a, v[x].get(), v[z].get()); });
+        break;
+      case 4: {
+        const double bb = step % 3 == 0 ? a : (step % 3 == 1 ? -a : b);  // SUNDIALS' special cases
+        both([&](auto& v) { N_VLinearSum(a, v[x].get(), bb, v[y].get(), v[z].get()); });
+        break;
+      }
+      case 5:
+        both([&](auto& v) { N_VConst(a, v[z].get()); });
+        break;
+      case 6: {  // a fused linear combination of 1..6 terms, z possibly among them
+        const int m = 1 + step % 6;
+        std::vector<int> terms(static_cast<std::size_t>(m));
+        for (int& t : terms) t = pick(rng);
+        std::vector<double> c(static_cast<std::size_t>(m));
+        for (double& ci : c) ci = u(rng);
+        if (step % 4 == 0) c[0] = 1.0;  // the z += ... form when z is the first term
+        both([&](auto& v) {
+          std::vector<N_Vector> X;
+          for (int t : terms) X.push_back(v[static_cast<std::size_t>(t)].get());
+          N_VLinearCombination(m, c.data(), X.data(), v[z].get());
+        });
+        break;
+      }
+      case 7:
+        both([&](auto& v) { N_VProd(v[x].get(), v[y].get(), v[z].get()); });
+        break;
+      case 8: {  // a write through the raw pointer (as a right-hand side or the post-step)
+        const auto i = static_cast<std::size_t>(step % n);
+        const double w = u(rng);
+        both([&](auto& v) { fs::view(v[z].get())[i] = w; });
+        break;
+      }
+      case 9:  // a read through the pointer
+        ASSERT_TRUE(same_bits(fs::const_view(d[z].get()), fs::const_view(p[z].get())))
+            << "step " << step;
+        break;
+      case 10: {  // destroyed and replaced by a fresh clone holding a copy of another vector
+        if (x == z) break;
+        both([&](auto& v) {
+          v[z].reset(N_VClone(v[x].get()));
+          N_VScale(1.0, v[x].get(), v[z].get());
+        });
+        break;
+      }
+      case 11: {
+        double ca[2] = {a, b};
+        both([&](auto& v) {
+          N_Vector Y[2] = {v[y].get(), v[x].get()};
+          N_Vector Z[2] = {v[z].get(), v[(z + 1) % nv].get()};
+          N_VScaleAddMulti(2, ca, v[x].get(), Y, Z);
+        });
+        break;
+      }
+      case 12:
+        both([&](auto& v) { N_VAbs(v[x].get(), v[z].get()); });
+        break;
+      case 13: {
+        both([&](auto& v) {
+          N_Vector X[2] = {v[x].get(), v[y].get()};
+          N_Vector Y[2] = {v[y].get(), v[z].get()};
+          N_Vector Z[2] = {v[z].get(), v[x].get()};
+          N_VLinearSumVectorArray(2, a, X, b, Y, Z);
+        });
+        break;
+      }
+    }
+    check(step, o);
+    if (::testing::Test::HasFatalFailure()) return;
+    // Keep the values bounded (products and sums would otherwise under- or overflow).
+    if (step % 50 == 49) {
+      for (int k = 0; k < nv; ++k) fill(d[k].get(), p[k].get());
+    }
+  }
+  for (int k = 0; k < nv; ++k) EXPECT_TRUE(same_bits(fs::const_view(d[k].get()), fs::const_view(p[k].get())));
+  const auto after = fs::deferred_copy_counts();
+  // The sequence exercised the deferred paths (not only the eager fallbacks).
+  EXPECT_GT(after.deferred - before.deferred, 1000);
+  EXPECT_GT(after.skipped - before.skipped, 100);
+  EXPECT_GT(after.made - before.made, 100);
+}
+
+TEST(DeferredVector, CopiesMoveDataOnlyWhenTheSourceChanges) {
+  ContextGuard g;
+  ASSERT_NE(g.ctx, nullptr);
+  fs::Vector x(fs::new_deferred_vector(4, g.ctx));
+  fs::Vector z(N_VClone(x.get()));
+  N_VConst(2.0, x.get());
+  N_VConst(-1.0, z.get());
+  const auto c0 = fs::deferred_copy_counts();
+  N_VScale(1.0, x.get(), z.get());  // z <- x: deferred
+  auto c = fs::deferred_copy_counts();
+  EXPECT_EQ(c.deferred - c0.deferred, 1);
+  EXPECT_EQ(c.made - c0.made, 0);
+  EXPECT_EQ(N_VMaxNorm(z.get()), 2.0);  // read through x
+  N_VScale(1.0, z.get(), x.get());      // x <- z: x holds those values already
+  c = fs::deferred_copy_counts();
+  EXPECT_EQ(c.skipped - c0.skipped, 1);
+  EXPECT_EQ(c.made - c0.made, 0);
+  N_VConst(3.0, x.get());  // x changes: z takes its copy first
+  c = fs::deferred_copy_counts();
+  EXPECT_EQ(c.made - c0.made, 1);
+  for (double v : fs::const_view(z.get())) EXPECT_EQ(v, 2.0);
+  for (double v : fs::const_view(x.get())) EXPECT_EQ(v, 3.0);
+  N_VScale(1.0, x.get(), z.get());
+  N_VConst(5.0, z.get());  // z overwritten: x's copy is simply dropped
+  c = fs::deferred_copy_counts();
+  EXPECT_EQ(c.made - c0.made, 1);
+  for (double v : fs::const_view(x.get())) EXPECT_EQ(v, 3.0);
+  for (double v : fs::const_view(z.get())) EXPECT_EQ(v, 5.0);
+  // Destroying a source hands its values to its dependents.
+  N_VScale(1.0, x.get(), z.get());
+  x.reset();
+  for (double v : fs::const_view(z.get())) EXPECT_EQ(v, 3.0);
+}
+
+/// Every state the observer sees and the final one, for integrator `name` on the wave grid
+/// (with a post-step that changes the state when `hook`, as FCT does).
+std::vector<double> trajectory(const std::string& name, const std::string& yaml, bool hook,
+                               bool deferred, long* copies_made = nullptr, long* steps = nullptr) {
+  fs::set_deferred_copies(deferred);
+  WaveGrid grid(40, 1.0, 0.0, false);
+  if (hook) {
+    grid.hook = [](double, double, std::span<const double> y_old, std::span<double> y_new) {
+      for (std::size_t i = 0; i < y_new.size(); ++i) y_new[i] = 0.999 * y_new[i] + 0.001 * y_old[i];
+    };
+  }
+  std::vector<double> y0(grid.size());
+  grid.initial_state(y0);
+  struct Record final : StepObserver {
+    std::vector<double> all;
+    void on_step(double t, double dt, long, std::span<const double> y) override {
+      all.push_back(t);
+      all.push_back(dt);
+      all.insert(all.end(), y.begin(), y.end());
+    }
+  } rec;
+  auto integ = build(name, 0.5, yaml);
+  integ->init(grid, 0.0, y0);
+  integ->advance_to(0.05, &rec);  // warm-up (the solver's first step, its clones)
+  const auto c0 = fs::deferred_copy_counts();
+  const long s0 = integ->stats().steps;
+  integ->advance_to(0.3, &rec);
+  integ->advance_to(0.5, &rec);
+  if (copies_made) *copies_made = fs::deferred_copy_counts().made - c0.made;
+  if (steps) *steps = integ->stats().steps - s0;
+  const auto y = integ->state();
+  rec.all.insert(rec.all.end(), y.begin(), y.end());
+  fs::set_deferred_copies(true);
+  return rec.all;
+}
+
+TEST(DeferredVector, ErkRunsAreBitwiseTheSameWithAndWithout) {
+  struct Case {
+    const char* name;
+    const char* yaml;
+  };
+  for (const Case c : {Case{"ssprk3_sundials", "{}"}, Case{"ARKODE_HEUN_EULER_2_1_2", "{adaptive: false}"},
+                       Case{"ARKODE_BOGACKI_SHAMPINE_4_2_3", "{}"},
+                       Case{"ARKODE_VERNER_8_5_6", "{rtol: 1e-8}"}}) {
+    for (const bool hook : {false, true}) {
+      SCOPED_TRACE(std::string(c.name) + (hook ? " with a post-step" : ""));
+      const auto on = trajectory(c.name, c.yaml, hook, true);
+      const auto off = trajectory(c.name, c.yaml, hook, false);
+      ASSERT_GT(on.size(), 200u);
+      EXPECT_TRUE(same_bits(on, off));
+    }
+  }
+}
+
+TEST(DeferredVector, AFixedErkStepMovesOneStateCopyInsteadOfFour) {
+  // SUNDIALS 6.4.1's ERKStep copies the state four times per step (core/nvector_fast.cpp);
+  // deferred, only the copy of f(y_{n+1}) into ark_mem->fn is made (when the next step's
+  // right-hand side overwrites its source). With the post-step too.
+  for (const bool hook : {false, true}) {
+    long made = 0, steps = 0;
+    trajectory("ssprk3_sundials", "{}", hook, true, &made, &steps);
+    ASSERT_GT(steps, 20);
+    EXPECT_EQ(made, steps) << "copies made in " << steps << " steps" << (hook ? " (post-step)" : "");
+  }
+}
+
+}  // namespace
