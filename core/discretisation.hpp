@@ -69,7 +69,9 @@ class Discretisation {
   virtual FieldRange kick_range() const = 0;
   /// Writes the initial state.
   virtual void initial_state(std::span<double> y) const = 0;
-  /// dy/dt = f(t, y).
+  /// dy/dt = f(t, y): writes every entry of dydt, whose contents on entry are unspecified
+  /// (solvers pass buffers that held anything; the ERK adapter relies on it, see
+  /// sundials::overwrite_view). The same holds for rhs_term.
   virtual void rhs(double t, std::span<const double> y, std::span<double> dydt) = 0;
   /// Which part of dy/dt a partitioned (symplectic) integrator needs.
   enum class Part { kick, drift };

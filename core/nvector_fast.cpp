@@ -31,7 +31,10 @@ using idx = sunindextype;
 //     dependents of the same vector) moves nothing;
 //   - raw pointers: N_VGetArrayPointer (and view) prepares a write; read_pointer (and
 //     const_view) materialises a pending copy, so that a pointer kept by the caller stays
-//     valid whatever copies follow.
+//     valid whatever copies follow; overwrite_view (a caller that replaces every value) hands
+//     the buffer to a dependent instead of copying, so the vector's data pointer changes: it
+//     is used only for the right-hand side's output (ARKODE's stage vectors, whose pointers
+//     nobody keeps).
 // Sources are never dependents themselves (a copy of a dependent depends on its source), so
 // one step of indirection resolves every read.
 //
@@ -40,9 +43,10 @@ using idx = sunindextype;
 // (arkInterpUpdate), f(y_{n+1}) into ark_mem->fn (erkStep_FullRHS), ycur into yn
 // (arkCompleteStep), and yn back into yout in ONE_STEP mode, although yout is ycur. Fixed
 // steps read neither the history nor fn, and the last copy moves values onto themselves.
-// Deferred, three of the four never happen (the history and yn are overwritten by the next
-// step's copies before their source changes; yn -> yout is the no-op case); fn's does, when
-// the next step's right-hand side overwrites its source. Measured in studies/bench
+// Deferred, none happens: the history and yn are overwritten by the next step's copies before
+// their source changes; yn -> yout is the no-op case; and fn's source, F[0], is next
+// overwritten by a right-hand side, which writes every entry (Discretisation::rhs) through
+// overwrite_view: fn takes F[0]'s buffer, F[0] fn's stale one. Measured in studies/bench
 // (BM_StepSundialsSsprk3 against BM_StepBuiltinSsprk3). The copies are exact, so results are
 // bitwise those of eager copies (tests/test_nvector.cpp compares random operation sequences
 // and whole ERK runs with deferral on and off).
@@ -616,6 +620,32 @@ std::atomic<bool> g_deferred_copies{true};
 }
 void set_deferred_copies(bool on) { g_deferred_copies = on; }
 bool deferred_copies() { return g_deferred_copies; }
+
+std::span<double> overwrite_view(N_Vector v) {
+  Deferred* d = deferred(v);
+  if (!d || !d->serial.own_data) return view(v);
+  if (d->source) unlink(v, *d);  // its values are about to be replaced: no copy
+  if (d->n_dependents > 0) {
+    // The first dependent takes v's buffer, which holds the values it depends on, in exchange
+    // for its own (stale, and about to be overwritten); the others now depend on it.
+    N_Vector first = d->dependents[0];
+    Deferred& df = *deferred(first);
+    if (df.serial.own_data) {
+      std::swap(df.serial.data, d->serial.data);
+      df.source = nullptr;
+      for (int k = 1; k < d->n_dependents; ++k) {
+        N_Vector z = d->dependents[k];
+        deferred(z)->source = first;
+        df.dependents[df.n_dependents++] = z;
+      }
+      d->n_dependents = 0;
+      ++g_counts.swapped;
+    } else {
+      release(v, *d);
+    }
+  }
+  return {NV_DATA_S(v), static_cast<std::size_t>(len(v))};
+}
 
 const double* read_pointer(N_Vector v) {
   if (!deferred(v)) return N_VGetArrayPointer(v);  // (NULL for a non-serial vector)

@@ -19,6 +19,11 @@ namespace fctlab::sundials {
 inline std::span<double> view(N_Vector v) {
   return {N_VGetArrayPointer(v), static_cast<std::size_t>(N_VGetLength(v))};
 }
+/// For a caller that writes every entry and reads none before (a right-hand side's output,
+/// Discretisation::rhs): a deferred vector's dependents keep its current values without a
+/// copy (the first takes its buffer, v takes that one's, stale, buffer), and a pending copy
+/// into v is dropped. The previous contents of the span are unspecified.
+std::span<double> overwrite_view(N_Vector v);
 const double* read_pointer(N_Vector v);
 /// Reads only: a deferred vector whose values are a pending copy takes the copy first, so
 /// that the span stays valid whatever the solver copies afterwards.
@@ -54,12 +59,13 @@ void set_deferred_copies(bool on);
 bool deferred_copies();
 
 /// Copies of this thread's deferred vectors: recorded without moving data (deferred), not
-/// needed at all (skipped: the target held the values already), and made (data moved: when a
-/// source changed, a pointer was taken, or a copy could not be deferred).
+/// needed at all (skipped: the target held the values already), made (data moved: when a
+/// source changed, a pointer was taken, or a copy could not be deferred), and swapped.
 struct DeferredCopyCounts {
   long deferred = 0;
   long skipped = 0;
   long made = 0;
+  long swapped = 0;  ///< buffers handed to a dependent instead of a copy (overwrite_view)
 };
 DeferredCopyCounts deferred_copy_counts();
 

@@ -131,7 +131,7 @@ SundialsIntegrator& self_of(void* p) { return *static_cast<SundialsIntegrator*>(
 int SundialsIntegrator::rhs_full(double t, N_Vector y, N_Vector ydot, void* p) {
   auto& s = self_of(p);
   try {
-    s.d_->rhs(t, sundials::const_view(y), sundials::view(ydot));
+    s.d_->rhs(t, sundials::const_view(y), sundials::overwrite_view(ydot));
     return 0;
   } catch (...) {
     s.pending_ = std::current_exception();
@@ -142,7 +142,7 @@ int SundialsIntegrator::rhs_full(double t, N_Vector y, N_Vector ydot, void* p) {
 int SundialsIntegrator::rhs_nonstiff(double t, N_Vector y, N_Vector ydot, void* p) {
   auto& s = self_of(p);
   try {
-    s.d_->rhs_term(t, sundials::const_view(y), sundials::view(ydot), Discretisation::Term::nonstiff);
+    s.d_->rhs_term(t, sundials::const_view(y), sundials::overwrite_view(ydot), Discretisation::Term::nonstiff);
     return 0;
   } catch (...) {
     s.pending_ = std::current_exception();
@@ -153,7 +153,7 @@ int SundialsIntegrator::rhs_nonstiff(double t, N_Vector y, N_Vector ydot, void* 
 int SundialsIntegrator::rhs_stiff(double t, N_Vector y, N_Vector ydot, void* p) {
   auto& s = self_of(p);
   try {
-    s.d_->rhs_term(t, sundials::const_view(y), sundials::view(ydot), Discretisation::Term::stiff);
+    s.d_->rhs_term(t, sundials::const_view(y), sundials::overwrite_view(ydot), Discretisation::Term::stiff);
     return 0;
   } catch (...) {
     s.pending_ = std::current_exception();

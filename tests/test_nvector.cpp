@@ -67,7 +67,7 @@ TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
   fs::Vector probe(N_VClone(plain_proto.get()));
   for (double& x : fs::view(probe.get())) x = u(rng);
   const auto before = fs::deferred_copy_counts();
-  std::uniform_int_distribution<int> pick(0, nv - 1), op(0, 13);
+  std::uniform_int_distribution<int> pick(0, nv - 1), op(0, 14);
   const auto check = [&](int step, int o) {
     for (int k = 0; k < nv; ++k) {
       const double a = N_VDotProd(d[k].get(), probe.get());
@@ -156,6 +156,14 @@ TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
         });
         break;
       }
+      case 14: {  // every entry replaced through overwrite_view (a right-hand side's output)
+        std::vector<double> w(static_cast<std::size_t>(n));
+        for (double& wi : w) wi = u(rng);
+        const auto out = fs::overwrite_view(d[z].get());
+        std::copy(w.begin(), w.end(), out.begin());
+        std::copy(w.begin(), w.end(), fs::view(p[z].get()).begin());
+        break;
+      }
     }
     check(step, o);
     if (::testing::Test::HasFatalFailure()) return;
@@ -170,6 +178,7 @@ TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
   EXPECT_GT(after.deferred - before.deferred, 1000);
   EXPECT_GT(after.skipped - before.skipped, 100);
   EXPECT_GT(after.made - before.made, 100);
+  EXPECT_GT(after.swapped - before.swapped, 100);
 }
 
 TEST(DeferredVector, CopiesMoveDataOnlyWhenTheSourceChanges) {
@@ -209,7 +218,8 @@ TEST(DeferredVector, CopiesMoveDataOnlyWhenTheSourceChanges) {
 /// Every state the observer sees and the final one, for integrator `name` on the wave grid
 /// (with a post-step that changes the state when `hook`, as FCT does).
 std::vector<double> trajectory(const std::string& name, const std::string& yaml, bool hook,
-                               bool deferred, long* copies_made = nullptr, long* steps = nullptr) {
+                               bool deferred, long* copies_made = nullptr, long* swapped = nullptr,
+                               long* steps = nullptr) {
   fs::set_deferred_copies(deferred);
   WaveGrid grid(40, 1.0, 0.0, false);
   if (hook) {
@@ -235,6 +245,7 @@ std::vector<double> trajectory(const std::string& name, const std::string& yaml,
   integ->advance_to(0.3, &rec);
   integ->advance_to(0.5, &rec);
   if (copies_made) *copies_made = fs::deferred_copy_counts().made - c0.made;
+  if (swapped) *swapped = fs::deferred_copy_counts().swapped - c0.swapped;
   if (steps) *steps = integ->stats().steps - s0;
   const auto y = integ->state();
   rec.all.insert(rec.all.end(), y.begin(), y.end());
@@ -260,15 +271,16 @@ TEST(DeferredVector, ErkRunsAreBitwiseTheSameWithAndWithout) {
   }
 }
 
-TEST(DeferredVector, AFixedErkStepMovesOneStateCopyInsteadOfFour) {
+TEST(DeferredVector, AFixedErkStepMovesNoStateCopy) {
   // SUNDIALS 6.4.1's ERKStep copies the state four times per step (core/nvector_fast.cpp);
-  // deferred, only the copy of f(y_{n+1}) into ark_mem->fn is made (when the next step's
-  // right-hand side overwrites its source). With the post-step too.
+  // deferred, none is made: the copy of f(y_{n+1}) into ark_mem->fn becomes a buffer exchange
+  // when the next right-hand side overwrites its source. With the post-step too.
   for (const bool hook : {false, true}) {
-    long made = 0, steps = 0;
-    trajectory("ssprk3_sundials", "{}", hook, true, &made, &steps);
+    long made = 0, swapped = 0, steps = 0;
+    trajectory("ssprk3_sundials", "{}", hook, true, &made, &swapped, &steps);
     ASSERT_GT(steps, 20);
-    EXPECT_EQ(made, steps) << "copies made in " << steps << " steps" << (hook ? " (post-step)" : "");
+    EXPECT_EQ(made, 0) << "copies made in " << steps << " steps" << (hook ? " (post-step)" : "");
+    EXPECT_EQ(swapped, steps);
   }
 }
 
