@@ -57,6 +57,8 @@ void destroy_deferred(N_Vector v);  // its address identifies deferred vectors
 struct Deferred {
   _N_VectorContent_Serial serial;  // first: SUNDIALS reads the content as its own
   N_Vector source = nullptr;       // non-null: this vector's values are source's
+  bool constant = false;           // every entry is `value` (set by N_VConst, until a write)
+  double value = 0.0;
   int n_dependents = 0;
   std::array<N_Vector, kMaxDependents> dependents{};
 };
@@ -109,6 +111,7 @@ inline const double* rd(N_Vector x) {
 /// rd() of the inputs (an input may be a dependent of z).
 inline double* wr(N_Vector z, bool reads_z) {
   if (Deferred* d = deferred(z)) {
+    d->constant = false;
     if (d->n_dependents > 0) release(z, *d);
     if (d->source) {
       if (reads_z) {
@@ -181,6 +184,17 @@ void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
 void constant(double c, N_Vector z) {
   double* zd = wr(z, false);
   for (idx i = 0, n = len(z); i < n; ++i) zd[i] = c;
+  if (Deferred* d = deferred(z)) {
+    d->constant = true;
+    d->value = c;
+  }
+}
+
+/// The entry value of w when w (or the vector whose values it holds) is known to be constant.
+const double* constant_of(N_Vector w) {
+  const Deferred* d = deferred(w);
+  if (d && d->source) d = deferred(d->source);
+  return d && d->constant ? &d->value : nullptr;
 }
 
 void prod(N_Vector x, N_Vector y, N_Vector z) {
@@ -255,6 +269,17 @@ double max_norm(N_Vector x) {
 
 double wsqrsum(N_Vector x, N_Vector w) {
   const double* xd = rd(x);
+  if (const double* c = constant_of(w)) {
+    // The same operations with every w_i read as the constant it is (bitwise the same sum,
+    // NaN and infinite x_i included), one stream instead of two: the fixed-step ERK adapter's
+    // weights are constant (ErkIntegrator::fixed_step_weights), and ERKStep takes this norm
+    // of yn every step.
+    const double cw = *c;
+    return sum4(len(x), [&](idx i) {
+      const double p = xd[i] * cw;
+      return p * p;
+    });
+  }
   const double* wd = rd(w);
   return sum4(len(x), [&](idx i) {
     const double p = xd[i] * wd[i];
@@ -624,6 +649,7 @@ bool deferred_copies() { return g_deferred_copies; }
 std::span<double> overwrite_view(N_Vector v) {
   Deferred* d = deferred(v);
   if (!d || !d->serial.own_data) return view(v);
+  d->constant = false;
   if (d->source) unlink(v, *d);  // its values are about to be replaced: no copy
   if (d->n_dependents > 0) {
     // The first dependent takes v's buffer, which holds the values it depends on, in exchange

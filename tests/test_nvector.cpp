@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -67,7 +68,7 @@ TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
   fs::Vector probe(N_VClone(plain_proto.get()));
   for (double& x : fs::view(probe.get())) x = u(rng);
   const auto before = fs::deferred_copy_counts();
-  std::uniform_int_distribution<int> pick(0, nv - 1), op(0, 14);
+  std::uniform_int_distribution<int> pick(0, nv - 1), op(0, 15);
   const auto check = [&](int step, int o) {
     for (int k = 0; k < nv; ++k) {
       const double a = N_VDotProd(d[k].get(), probe.get());
@@ -162,6 +163,18 @@ TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
         const auto out = fs::overwrite_view(d[z].get());
         std::copy(w.begin(), w.end(), out.begin());
         std::copy(w.begin(), w.end(), fs::view(p[z].get()).begin());
+        break;
+      }
+      case 15: {  // weighted norms, the weights often a constant vector (an infinite one too)
+        if (step % 2 == 0) {
+          const double cw = step % 10 == 0 ? std::numeric_limits<double>::infinity() : a;
+          both([&](auto& v) { N_VConst(cw, v[z].get()); });
+        }
+        if (step % 3 == 0) both([&](auto& v) { N_VScale(1.0, v[z].get(), v[y].get()); });
+        const int w = step % 3 == 0 ? y : z;
+        const double r[2] = {N_VWrmsNorm(d[x].get(), d[w].get()), N_VWL2Norm(d[x].get(), d[w].get())};
+        const double q[2] = {N_VWrmsNorm(p[x].get(), p[w].get()), N_VWL2Norm(p[x].get(), p[w].get())};
+        ASSERT_EQ(std::memcmp(r, q, sizeof r), 0) << "step " << step << ": " << r[0] << " " << q[0];
         break;
       }
     }
