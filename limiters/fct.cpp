@@ -50,6 +50,13 @@ void require(bool ok, const char* what) {
                 a, b, where);
   throw std::logic_error(buf);
 }
+/// The contracts (fct.hpp) are about finite fields: with an infinite or NaN entry in V^n or
+/// V~, the bounds are not checked (the kernels must still give the reference's bits,
+/// tests/test_fct.cpp, FctStreaming.*NonFinite*).
+bool all_finite(std::span<const double> a, std::span<const double> b) {
+  const auto finite = [](double x) { return std::isfinite(x); };
+  return std::all_of(a.begin(), a.end(), finite) && std::all_of(b.begin(), b.end(), finite);
+}
 #endif
 
 /// The chain form of FCT, paper eqs. 6-11, closed (periodic = false) or a ring.
@@ -60,6 +67,9 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
   require(mass.empty() || mass.size() == n, "fct_correct: mass must be empty or match v");
   const FctEtas eta = fct_coefficients(options, courant);
   if (n < 2) return;  // no interface: nothing moves
+#ifdef FCTLAB_CHECK_INVARIANTS
+  const bool finite_input = all_finite(v_old, v);
+#endif
 
   // Interfaces k = 0 .. nf-1, interface k between entries k and up(k).
   const std::size_t nf = periodic ? n : n - 1;
@@ -171,8 +181,9 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
   if (std::abs(after - before) > 1e-12 * scale + 1e-300)
     invariant_failed("sum m V not conserved", after, before, 0);
   // Contract 2: bounds of the diffused field over i-1 .. i+1, where guaranteed.
-  const bool bounded = options.limiter != FctLimiter::boris_book || options.prelimit ||
-                       options.sign_from_diffused || options.form == FctForm::explicit_;
+  const bool bounded = (options.limiter != FctLimiter::boris_book || options.prelimit ||
+                        options.sign_from_diffused || options.form == FctForm::explicit_) &&
+                       finite_input;
   // With open ends (Boris-Book family) the two end entries are not bounded.
   const bool open = options.open_ends && !periodic && options.limiter != FctLimiter::zalesak;
   if (bounded) {
@@ -235,17 +246,28 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
 // vector ahead, A_k and R_k by lane shifts, nothing stored but V^{n+1}; bitwise the same on
 // every ISA): min over alternating runs, ns per entry incl. the copy, N = 1e3 / 1e4 / 1e5 /
 // 1e6, AVX-512: 1.12 / 1.06 / 1.22 / 1.83 before, 1.21 / 1.18 / 1.30 / 1.55 fused, i.e.
-// slower wherever the data are in cache. Probably that loop is bound by the FP pipes, not
-// by loads and stores (inferred from its code, about 42 vector FP operations per 8 entries,
-// two of them divisions; the bench VM exposes no cycle counters); the separate loops run
-// the same operations. Carrying V-bar and W by lane shifts instead of three and two loads
-// was slower again (1.33 / 1.29 / 1.42 / 1.72:
-// the shuffles compete with the arithmetic). Pitfalls met on the way: a generic lambda
-// around the fused call is compiled for the default target, not the enclosing AVX-512 one,
-// and GCC 12 did not inline it (vectors split into SSE2 pieces, 3.8 ns per entry); and
-// zalesak_r's select form as `?:` on Vec<8> was expanded lane by lane with branches
-// (-Wvector-operation-performance; 13 ns per entry at 1e5), bit blends by the comparison
-// mask avoid it. Memory traffic is the minimum: V^n and V~ read
+// slower wherever the data are in cache. Probably that loop was bound by the FP pipes, not
+// by loads and stores (inferred from its code, about 42 vector FP operations per 8 entries
+// then, two of them divisions; the bench VM exposes no cycle counters); the separate loops
+// ran the same operations. Carrying V-bar and W by lane shifts instead of three and two
+// loads was slower again (1.33 / 1.29 / 1.42 / 1.72: the shuffles compete with the
+// arithmetic). B' now takes 33 vector FP operations per 8 entries with AVX-512 (V-bar 5, A
+// 3, R+/- 16, C A and eq. 10 9; the exact rewrites are at zalesak_pp, zalesak_r, zalesak_c):
+// min over 11 alternating runs of the two executables (the commit before and this one), ns
+// per entry incl. the copy, N = 1e3 / 1e4 / 1e5 / 1e6: 1.00 / 1.13 / 1.25 / 1.77 before,
+// 0.91 / 1.01 / 1.15 / 1.71 after (single pairs of runs scatter by +-10 %, and at 1e6 the
+// two overlap; AVX2 at 1e3 / 1e5: 1.48 / 1.59 -> 1.30 / 1.44, baseline 3.83 / 3.91 ->
+// 2.73 / 2.76). Less than the operation count (-21 %) suggests, so these loops are not bound
+// by the FP pipes alone (in the R+/- loop, for one, GCC reloads V-bar and A: 9 vector loads
+// per 8 entries for 5 values).
+// Pitfalls met on the way: a generic lambda around the fused call is compiled for the
+// default target, not the enclosing AVX-512 one, and GCC 12 did not inline it (vectors split
+// into SSE2 pieces, 3.8 ns per entry); zalesak_r's former select form as `?:` on Vec<8> was
+// expanded lane by lane with branches (-Wvector-operation-performance; 13 ns per entry at
+// 1e5), bit blends by the comparison mask avoid it; an ordered test (f < 0) | (f > 0) on
+// Vec<8> was split lane by lane too (2 ns per entry, no warning), though alone it compiles
+// to one vcmpneq_oqpd; and with constant operands vmin / vmax become a comparison and a
+// blend (vopaque). Memory traffic is the minimum: V^n and V~ read
 // once, V^{n+1} written once (and the masses read once when given). The halo (kHalo entries
 // on either side, recomputed by both neighbouring blocks) needs V~ of the last entries of the
 // previous block, which that block has already overwritten with V^{n+1}: it keeps them in
@@ -347,9 +369,28 @@ template <class V>
 [[gnu::always_inline]] inline void vstore(double* p, V v) {
   __builtin_memcpy(p, &v, sizeof v);
 }
+/// x in every lane, bit for bit. (The former V{} + x gave +0.0 for x = -0.0: +0 + -0 is +0.
+/// correct_fused's first F^c_{k0-1} and loop A's first F_{ia0-1} come through here, and a
+/// -0.0 there changed the sign of a zero V^{n+1}, e.g. -0 - (-0 - +0) = +0 where the reference
+/// has -0 - (-0 - -0) = -0; tests/test_fct.cpp, FctStreaming.*SignedZeros*.)
 template <class V>
 [[gnu::always_inline]] inline V vbroadcast(double x) {
-  return V{} + x;
+  V v;
+  for (std::size_t i = 0; i < sizeof(V) / sizeof(double); ++i) v[i] = x;
+  return v;
+}
+/// vbroadcast(x), hidden from GCC's constant propagation (the value is unchanged): with a
+/// constant operand GCC 12 expands the select of vmin / vmax as a comparison and a blend (for
+/// 0, a comparison and a zeroing move), two vector operations, where with a register operand
+/// it emits one min / max instruction (Zalesak's R+/-: 21 instead of 16 operations per
+/// vector, AVX-512).
+template <class V>
+[[gnu::always_inline]] inline V vopaque(double x) {
+  V v = vbroadcast<V>(x);
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  __asm__("" : "+x"(v));
+#endif
+  return v;
 }
 template <class V>
 [[gnu::always_inline]] inline V vmin(V a, V b) {
@@ -513,17 +554,98 @@ template <bool kUnit>
   }
 }
 
+/// P+_i and P-_i (Zalesak 1979, Sec. III) of a chain entry i with both of its pairs: pair i-1
+/// = (i-1, i), flux a0 = A_{i-1/2}, of which i is the second entry (terms of -a0), and pair i
+/// = (i, i+1), flux a1 = A_{i+1/2}. The general path sums from +0.0, pair i-1's term first:
+/// P+ = (0 + max(0, -a0)) + max(0, a1), P- = (0 + min(0, -a0)) + min(0, a1). The same bits
+/// in three operations each, not five: (i) 0 + t = t for each term, since max(0, x) is +0.0
+/// or x > 0 (NaN gives +0.0) and min(0, x) is +0.0 or x < 0, never -0.0 (GCC cannot see that
+/// and emits the additions); (ii) max(0, -a0) = -min(-0, a0) (-a0 where a0 < 0, else +0.0),
+/// and the two terms commute (IEEE addition is commutative, and neither term is NaN), so P+
+/// = max(0, a1) + -min(-0, a0) = max(0, a1) - min(-0, a0) (x - y is x + (-y)); (iii) for P-
+/// the terms -max(0, a0) and min(-0, a1) are those of the general path where negative and
+/// -0.0 instead of +0.0 where zero: a negative term plus a zero of either sign is that term,
+/// two negative ones are the same sum, so P- has the general path's bits except that it is
+/// -0.0 where the general path's is +0.0, which zalesak_r needs. With two terms the order of
+/// summation is immaterial; only the general path's start at +0.0 had to be matched.
+[[gnu::always_inline]] inline double zalesak_pp(double a0, double a1) {
+  return std::max(0.0, a1) - std::min(-0.0, a0);
+}
+[[gnu::always_inline]] inline double zalesak_pm(double a0, double a1) {
+  return std::min(-0.0, a1) - std::max(0.0, a0);
+}
+
 /// R+/- = min(1, Q+/- / P+/-), 1 where P+/- = 0 (Zalesak 1979, eqs. of Sec. III), with
-/// Q+ = m (u_max - u_low) >= 0, Q- = m (u_min - u_low) <= 0.
+/// Q+ = m (u_max - u_low) >= 0, Q- = m (u_min - u_low) <= 0, for the fast kernels: pp = P+ is
+/// never NaN and is +0.0 when zero, pm = P- is never NaN and is -0.0 when zero (the callers
+/// sum their terms so, zalesak_pp / zalesak_pm). Where P != 0 this is the general path's
+/// min(1, Q / P) of the same operands. Where P = 0 no select is needed: u_max and u_min take
+/// the entry's own u_low as the first operand of every max / min (max(a, b) keeps a unless
+/// a < b), so u_max - u_low is >= +0 or NaN and u_min - u_low <= 0 or NaN, and with m > 0
+/// (fct.hpp) Q+ / +0 and Q- / -0 are +inf or NaN; min(1, +inf) = min(1, NaN) = 1 (std::min(1,
+/// x) is x < 1 ? x : 1). The former form divided by (P != 0 ? P : +-1) and selected, four
+/// vector operations more per vector. (With a mass < 0, Q+ / +0 could be -inf where the
+/// general path has 1; no result would change even so: R is never NaN, and an R of an entry
+/// with P = 0 only meets fluxes +-0 or NaN, which zalesak_c passes through as they are.)
 [[gnu::always_inline]] inline void zalesak_r(double mi, double hi, double lo, double ul, double pp,
                                              double pm, double& rp, double& rm) {
   const double qp = mi * (hi - ul);
   const double qm = mi * (lo - ul);
-  // The divisions run unconditionally, by 1 where P = 0 (see above), then are selected.
-  const double rp_all = std::min(1.0, qp / (pp > 0.0 ? pp : 1.0));
-  const double rm_all = std::min(1.0, qm / (pm < 0.0 ? pm : -1.0));
-  rp = pp > 0.0 ? rp_all : 1.0;
-  rm = pm < 0.0 ? rm_all : 1.0;
+  rp = std::min(1.0, qp / pp);
+  rm = std::min(1.0, qm / pm);
+}
+
+/// The constants of zalesak_r_vector, made once per loop (vopaque).
+template <class V>
+struct ZalesakConstants {
+  V zero = vopaque<V>(0.0), minus_zero = vopaque<V>(-0.0), one = vopaque<V>(1.0);
+};
+
+/// zalesak_pp, zalesak_pm and zalesak_r for the entries i .. i+kW-1 of a chain at once, the
+/// same operations lane by lane (std::max(0, x) = 0 < x ? x : 0 is vmax(0, x), std::min(-0, x)
+/// = x < -0 ? x : -0 is vmin(-0, x), std::min(1, q) is vmin(1, q)): a0, a1 the fluxes of
+/// pairs i-1 and i of each lane, ms the masses (kUnit: none; 1 x is x, as with the scalar
+/// code's mass_of). Stores R+ at rp + i, R- at rm + i.
+template <bool kUnit, class V>
+[[gnu::always_inline]] inline void zalesak_r_vector(const double* ms, std::ptrdiff_t i, V hi, V lo,
+                                                    V ul, V a0, V a1, const ZalesakConstants<V>& c,
+                                                    double* rp, double* rm) {
+  const V pp = vmax(c.zero, a1) - vmin(c.minus_zero, a0);  // zalesak_pp
+  const V pm = vmin(c.minus_zero, a1) - vmax(c.zero, a0);  // zalesak_pm
+  V qp = hi - ul, qm = lo - ul;
+  if constexpr (!kUnit) {
+    const V m = vload<V>(ms + i);
+    qp = m * qp;
+    qm = m * qm;
+  }
+  vstore(rp + i, vmin(c.one, V(qp / pp)));
+  vstore(rm + i, vmin(c.one, V(qm / pm)));
+}
+
+/// Zalesak's C_k A_k of one interface k (pair (k, k+1), flux f = A_k; Zalesak 1979, Sec. III):
+/// C_k = min(R+_k, R-_{k+1}) for A > 0, min(R-_k, R+_{k+1}) for A < 0, and A = 0 stays 0 (as
+/// +0.0 or -0.0). The test f != 0 must stay: R- is -0.0 at a local minimum (Q- = +0) that some
+/// flux lowers (P- < 0), and R * (+-0) would flip the sign of a zero flux next to it
+/// (tests/test_fct.cpp, Zalesak.*; R * f = f for f = +-0 only if R has a clear sign bit). A
+/// quiet NaN A passes the test and comes back from the multiplication as it is (C is never
+/// NaN), as the general path, which multiplies only A > 0 or A < 0, leaves it. (A signalling
+/// NaN is quietened here, and was so before; the ordered test, (f < 0) | (f > 0), costs no
+/// more on AVX-512 in isolation, but GCC 12 split it lane by lane inside the kernels.) The
+/// same in both fast kernels and, lane by lane, in zalesak_c_vector.
+[[gnu::always_inline]] inline double zalesak_c(double f, double rp0, double rm0, double rp1,
+                                               double rm1) {
+  const double c = f > 0.0 ? std::min(rp0, rm1) : std::min(rm0, rp1);
+  return f != 0.0 ? c * f : f;
+}
+/// zalesak_c for kW interfaces k .. k+kW-1. The min of the two selected operands (the former
+/// form, min(up ? R+_k : R-_k, up ? R-_{k+1} : R+_{k+1})) is, lane by lane, the select of the
+/// two mins (the same operands, in the same order, as the lane's case): with AVX-512 a min and
+/// a masked min, one blend fewer.
+template <class V>
+[[gnu::always_inline]] inline V zalesak_c_vector(V f, V rp0, V rm0, V rp1, V rm1) {
+  const V zero{};
+  const V c = f > zero ? vmin(rp0, rm1) : vmin(rm0, rp1);
+  return f != zero ? c * f : f;
 }
 
 template <int kW, bool kUnit, FctLimiter kLimiter>
@@ -568,8 +690,9 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
 
 #ifdef FCTLAB_CHECK_INVARIANTS
   double before = 0.0, after = 0.0, scale = 0.0;
-  const bool bounded = options.limiter != FctLimiter::boris_book || options.prelimit ||
-                       options.sign_from_diffused || options.form == FctForm::explicit_;
+  const bool bounded = (options.limiter != FctLimiter::boris_book || options.prelimit ||
+                        options.sign_from_diffused || options.form == FctForm::explicit_) &&
+                       all_finite(v_old, v);
   const bool open = options.open_ends && !kZalesak;  // Zalesak has no end rule
 #endif
   const auto m = [&](idx i) { return mass_of<kUnit>(ms, i); };
@@ -708,44 +831,48 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
       }
       const double* __restrict w = phoenical ? vv : vbar;
       for (idx k = kb; k < ka1; ++k) af[k] = antidiffusive(w[k + 1], w[k], k);
-      // R+/- of entries [kc0, r1); entry 0 has pair 0 only, entry n-1 pair n-2 only.
+      // R+/- of entries [kc0, r1); entry 0 has pair 0 only, entry n-1 pair n-2 only; P+/- as
+      // in zalesak_pp / zalesak_pm (for the end entries' single terms, 0 + max(0, +-A) is
+      // max(0, +-A), and P- is written as -0.0 where zero).
       const idx r1 = std::min(kc1 + 1, n);
       idx i0 = kc0;
       if (kc0 == 0) {
         zalesak_r(m(0), std::max(vbar[0], vbar[1]), std::min(vbar[0], vbar[1]), vbar[0],
-                  0.0 + std::max(0.0, af[0]), 0.0 + std::min(0.0, af[0]), rp[0], rm[0]);
+                  std::max(0.0, af[0]), std::min(-0.0, af[0]), rp[0], rm[0]);
         i0 = 1;
       }
       const idx i1 = std::max(i0, std::min(r1, nf));
-      for (idx i = i0; i < i1; ++i) {
+      idx ir = i0;
+      {
+        using V = typename Vec<kW>::d;
+        const ZalesakConstants<V> cz;
+        for (; ir + kW <= i1; ir += kW) {
+          const V v0 = vload<V>(vbar + ir), vm1 = vload<V>(vbar + ir - 1);
+          const V vp1 = vload<V>(vbar + ir + 1);
+          zalesak_r_vector<kUnit>(ms, ir, vmax(vmax(v0, vm1), vp1), vmin(vmin(v0, vm1), vp1), v0,
+                                  vload<V>(af + ir - 1), vload<V>(af + ir), cz, rp, rm);
+        }
+      }
+      for (idx i = ir; i < i1; ++i) {
         const double hi = std::max(std::max(vbar[i], vbar[i - 1]), vbar[i + 1]);
         const double lo = std::min(std::min(vbar[i], vbar[i - 1]), vbar[i + 1]);
-        const double pp = (0.0 + std::max(0.0, -af[i - 1])) + std::max(0.0, af[i]);
-        const double pm = (0.0 + std::min(0.0, -af[i - 1])) + std::min(0.0, af[i]);
-        zalesak_r(m(i), hi, lo, vbar[i], pp, pm, rp[i], rm[i]);
+        zalesak_r(m(i), hi, lo, vbar[i], zalesak_pp(af[i - 1], af[i]),
+                  zalesak_pm(af[i - 1], af[i]), rp[i], rm[i]);
       }
       if (r1 == n) {
         zalesak_r(m(nf), std::max(vbar[nf], vbar[nf - 1]), std::min(vbar[nf], vbar[nf - 1]),
-                  vbar[nf], 0.0 + std::max(0.0, -af[nf - 1]), 0.0 + std::min(0.0, -af[nf - 1]),
-                  rp[nf], rm[nf]);
+                  vbar[nf], std::max(0.0, -af[nf - 1]), -std::max(0.0, af[nf - 1]), rp[nf],
+                  rm[nf]);
       }
-      // C_k = min(R+_k, R-_{k+1}) for A > 0, min(R-_k, R+_{k+1}) for A < 0 (A = 0 stays 0).
+      // F^c_k = -C_k A_k (zalesak_c).
       const auto limit_one = [&](idx k) {
-        const double f = af[k];
-        const bool up = f > 0.0;
-        const double rp0 = rp[k], rm0 = rm[k], rp1 = rp[k + 1], rm1 = rm[k + 1];
-        const double cf = std::min(up ? rp0 : rm0, up ? rm1 : rp1) * f;
-        return -(f != 0.0 ? cf : f);
+        return -zalesak_c(af[k], rp[k], rm[k], rp[k + 1], rm[k + 1]);
       };
       // The same, kW interfaces at once (correct_fused).
       const auto limit = [&](idx k) {
         using V = typename Vec<kW>::d;
-        const V f = vload<V>(af + k), zero{};
-        const auto up = f > zero;
-        const V rp0 = vload<V>(rp + k), rm0 = vload<V>(rm + k);
-        const V rp1 = vload<V>(rp + k + 1), rm1 = vload<V>(rm + k + 1);
-        const V cf = vmin(up ? rp0 : rm0, up ? rm1 : rp1) * f;
-        return V(-(f != zero ? cf : f));
+        return V(-zalesak_c_vector(vload<V>(af + k), vload<V>(rp + k), vload<V>(rm + k),
+                                   vload<V>(rp + k + 1), vload<V>(rm + k + 1)));
       };
       const idx kz0 = std::min(std::max(kc0, s), kc1);
       for (idx k = kc0; k < kz0; ++k) fc[k] = limit_one(k);
@@ -1038,20 +1165,30 @@ namespace {
 /// of the next block) into L1-sized scratch, and a second one limits the block's fluxes in
 /// place. Memory traffic: u_low (and u_prev) read once, the fluxes read and written once.
 /// The flux A_{s-1} that entry s (first of a block) needs was overwritten by the previous
-/// block: it is kept in `tail` before. Both loops are branch-free so that they vectorise:
-/// R = Q / P is computed for every entry with P replaced by 1 where P = 0 (then selected
-/// away), and this file is compiled with -fno-trapping-math (limiters/CMakeLists.txt): without
-/// it GCC 12 keeps the selects as branches ("control flow in loop"), since an operation it
-/// would then run unconditionally could raise a floating-point flag. It changes no value (the
-/// flags are never read, no trap is enabled); tests/test_fct.cpp pins the bits (against the
-/// general pair-graph path). Measured (BM_ZalesakStep, N = 1e5, bench machine): 15 ns per
-/// entry with the former four whole-chain passes and data-dependent branches (mispredicted on
-/// rough data; 4 ns at N <= 1e4, where the predictor learnt the benchmark's repeated input),
-/// about 2.5 ns now (AVX2), of which the two divisions take about 0.4 (measured by replacing
-/// them with multiplications); studies/bench/RESULTS.md has the current figures.
+/// block: it is kept in `tail` before. Both loops are branch-free explicit vectors (Vec, kW
+/// lanes, as the Boris-Book kernel's): R = min(1, Q / P) for every entry, with P = +-0.0
+/// where nothing enters (zalesak_pp, zalesak_r: no selects), then C A by zalesak_c_vector; the
+/// scalar code around them (the end entries, the last entries of a block) takes the same
+/// operations. This file is compiled with -fno-trapping-math (limiters/CMakeLists.txt):
+/// without it GCC 12 keeps the selects of scalar code as branches ("control flow in loop"),
+/// since an operation it would then run unconditionally could raise a floating-point flag.
+/// It changes no value (the flags are never read, no trap is enabled); tests/test_fct.cpp
+/// pins the bits (against the general pair-graph path). Measured (BM_ZalesakStep, N = 1e5,
+/// bench machine): 15 ns per entry with the former four whole-chain passes and
+/// data-dependent branches (mispredicted on rough data; 4 ns at N <= 1e4, where the
+/// predictor learnt the benchmark's repeated input), about 2.5 ns with the two auto-vectorised
+/// loops (AVX2), of which the two divisions took about 0.4 (measured by replacing them with
+/// multiplications). Now, with the R+/- and C A loops in explicit vectors (AVX-512: 16 and 5
+/// vector operations per vector, where GCC's vectorisation of the former scalar form took 24
+/// and about 17) and the fluxes read in place unless prelimited (no copy into scratch): min
+/// over 11 alternating runs of the commit before and this one, ns per entry incl. the copy,
+/// N = 1e3 / 1e4 / 1e5 / 1e6, AVX-512: 1.34 / 1.39 / 1.54 / 2.22 before, 0.92 / 0.84 / 0.93 /
+/// 1.63 after (AVX2 at 1e3 / 1e5: 1.78 / 1.85 -> 1.23 / 1.27, baseline 4.32 / 4.52 -> 2.03 /
+/// 2.12).
+/// studies/bench/RESULTS.md has the figures of its last full run.
 constexpr std::size_t kZalesakBlock = 1024;  // 3 scratch arrays of 8 KB (L1)
 
-template <bool kUnit, bool kPrev>
+template <int kW, bool kUnit, bool kPrev>
 [[gnu::always_inline]] inline void zalesak_chain_body(std::span<const double> u_low,
                                                       std::span<const double> u_prev,
                                                       std::span<const double> mass,
@@ -1092,48 +1229,85 @@ template <bool kUnit, bool kPrev>
     const idx r1 = std::min(n, e + 1);    // R+/- of entries [s, r1)
     const idx kf1 = std::min(r1, nf);     // fluxes read: [s - 1, kf1)
     const idx kl1 = std::min(e, nf);      // fluxes limited and written: [s, kl1)
-    // Block-local arrays: local index = global index - s + 1 (af[0] is A_{s-1}).
+    // Block-local arrays: local index = global index - s + 1.
     double* __restrict af = work.p_plus.data() - s + 1;
     double* __restrict rp = work.r_plus.data() - s + 1;
     double* __restrict rm = work.r_minus.data() - s + 1;
-    if (s > 0) af[s - 1] = tail;
+    // The fluxes as the limiter reads them, fl[k] for k in [s, kf1): prelimited into af, or
+    // else the input itself (a[s .. kl1) is overwritten only after both loops have read it;
+    // the former copy into af cost a vector load and store per vector). A_{s-1}, overwritten
+    // by the previous block, is `tail`.
+    const double* fl = a;
     if (prelimit) {
       for (idx k = s; k < kf1; ++k) af[k] = pre(k);
-    } else {
-      for (idx k = s; k < kf1; ++k) af[k] = a[k];
+      fl = af;
     }
+    const auto flux_at = [&](idx k) { return k < s ? tail : fl[k]; };
     // Per entry: bounds over i-1, i, i+1; P+/- from pair i-1 (i is its j: -A) then pair i
-    // (+A); then R+/-. Entry 0 has pair 0 only, entry n-1 pair n-2 only.
+    // (+A); then R+/-. Entry 0 has pair 0 only, entry n-1 pair n-2 only; the end entries'
+    // single terms: P+ = 0 + max(0, +-A) is max(0, +-A) (zalesak_pp, (i)), P- is written
+    // with -0.0 where zero (zalesak_pm, (iii)).
+    const auto r_one = [&](idx i) {
+      const double hi = std::max(std::max(own_hi(i), own_hi(i - 1)), own_hi(i + 1));
+      const double lo = std::min(std::min(own_lo(i), own_lo(i - 1)), own_lo(i + 1));
+      const double a0 = flux_at(i - 1), a1 = fl[i];
+      zalesak_r(m(i), hi, lo, ul[i], zalesak_pp(a0, a1), zalesak_pm(a0, a1), rp[i], rm[i]);
+    };
+    const idx i1 = std::min(r1, nf);
     idx i0 = s;
     if (s == 0) {
       zalesak_r(m(0), std::max(own_hi(0), own_hi(1)), std::min(own_lo(0), own_lo(1)), ul[0],
-                0.0 + std::max(0.0, af[0]), 0.0 + std::min(0.0, af[0]), rp[0], rm[0]);
+                std::max(0.0, fl[0]), std::min(-0.0, fl[0]), rp[0], rm[0]);
       i0 = 1;
+    } else if (s < i1) {
+      r_one(s);  // A_{s-1} from tail
+      i0 = s + 1;
     }
-    const idx i1 = std::min(r1, nf);
-    for (idx i = i0; i < i1; ++i) {
-      const double hi = std::max(std::max(own_hi(i), own_hi(i - 1)), own_hi(i + 1));
-      const double lo = std::min(std::min(own_lo(i), own_lo(i - 1)), own_lo(i + 1));
-      const double pp = (0.0 + std::max(0.0, -af[i - 1])) + std::max(0.0, af[i]);
-      const double pm = (0.0 + std::min(0.0, -af[i - 1])) + std::min(0.0, af[i]);
-      zalesak_r(m(i), hi, lo, ul[i], pp, pm, rp[i], rm[i]);
+    idx ir = i0;
+    {
+      using V = typename Vec<kW>::d;
+      const ZalesakConstants<V> cz;
+      // own_hi / own_lo of the kW entries from j.
+      const auto own_hi_v = [&](idx j) {
+        if constexpr (kPrev) {
+          return vmax(vload<V>(ul + j), vload<V>(upv + j));
+        } else {
+          return vload<V>(ul + j);
+        }
+      };
+      const auto own_lo_v = [&](idx j) {
+        if constexpr (kPrev) {
+          return vmin(vload<V>(ul + j), vload<V>(upv + j));
+        } else {
+          return vload<V>(ul + j);
+        }
+      };
+      for (; ir + kW <= i1; ir += kW) {
+        const V hi = vmax(vmax(own_hi_v(ir), own_hi_v(ir - 1)), own_hi_v(ir + 1));
+        const V lo = vmin(vmin(own_lo_v(ir), own_lo_v(ir - 1)), own_lo_v(ir + 1));
+        zalesak_r_vector<kUnit>(ms, ir, hi, lo, vload<V>(ul + ir), vload<V>(fl + ir - 1),
+                                vload<V>(fl + ir), cz, rp, rm);
+      }
     }
+    for (idx i = ir; i < i1; ++i) r_one(i);
     if (r1 == n) {
+      const double al = flux_at(nf - 1);
       zalesak_r(m(nf), std::max(own_hi(nf), own_hi(nf - 1)), std::min(own_lo(nf), own_lo(nf - 1)),
-                ul[nf], 0.0 + std::max(0.0, -af[nf - 1]), 0.0 + std::min(0.0, -af[nf - 1]),
-                rp[nf], rm[nf]);
+                ul[nf], std::max(0.0, -al), -std::max(0.0, al), rp[nf], rm[nf]);
     }
-    if (kl1 > s) tail = af[kl1 - 1];
-    // C_k = min(R+_k, R-_{k+1}) for A > 0, min(R-_k, R+_{k+1}) for A < 0 (A = 0 stays 0).
-    // Written as selects of the operands, not of two min calls, so that the loop has no
-    // branches on the data (same operation, same bits).
-    for (idx k = s; k < kl1; ++k) {
-      const double f = af[k];
-      const bool up = f > 0.0;
-      const double rp0 = rp[k], rm0 = rm[k], rp1 = rp[k + 1], rm1 = rm[k + 1];
-      const double cf = std::min(up ? rp0 : rm0, up ? rm1 : rp1) * f;
-      a[k] = f != 0.0 ? cf : f;
+    if (kl1 > s) tail = fl[kl1 - 1];
+    // C_k A_k (zalesak_c), in explicit vectors (as GCC 12 vectorised the scalar form, with
+    // AVX-512, it took about 17 vector operations per vector instead of 5). Each vector reads
+    // its fluxes before it writes them (fl may be a).
+    idx k = s;
+    {
+      using V = typename Vec<kW>::d;
+      for (; k + kW <= kl1; k += kW) {
+        vstore(a + k, zalesak_c_vector(vload<V>(fl + k), vload<V>(rp + k), vload<V>(rm + k),
+                                       vload<V>(rp + k + 1), vload<V>(rm + k + 1)));
+      }
     }
+    for (; k < kl1; ++k) a[k] = zalesak_c(fl[k], rp[k], rm[k], rp[k + 1], rm[k + 1]);
   }
 }
 
@@ -1142,7 +1316,7 @@ template <bool kUnit, bool kPrev>
 void zalesak_chain_base(std::span<const double> u_low, std::span<const double> u_prev,
                         std::span<const double> mass, std::span<double> flux,
                         ZalesakWorkspace& work, const ZalesakOptions& options) {
-  zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+  zalesak_chain_body<2, kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 }
 
 #ifdef FCTLAB_FCT_X86
@@ -1152,13 +1326,13 @@ template <bool kUnit, bool kPrev>
                                                 std::span<const double> mass,
                                                 std::span<double> flux, ZalesakWorkspace& work,
                                                 const ZalesakOptions& options) {
-  zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+  zalesak_chain_body<4, kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 }
 template <bool kUnit, bool kPrev>
 [[gnu::target("avx512f,avx512vl,avx512dq")]] void zalesak_chain_avx512(
     std::span<const double> u_low, std::span<const double> u_prev, std::span<const double> mass,
     std::span<double> flux, ZalesakWorkspace& work, const ZalesakOptions& options) {
-  zalesak_chain_body<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
+  zalesak_chain_body<8, kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 }
 #endif
 

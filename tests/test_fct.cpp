@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -288,6 +289,41 @@ TEST(FctStreaming, BitwiseTheReferenceFormWithNonFiniteValues) {
           for (std::size_t i = 13; i < n; i += 89) v_old[i] = -nan;
           for (std::size_t i = 21; i < n; i += 101) v[i] = (i % 2 ? inf : -inf);
           for (std::size_t i = 30; i < n; i += 53) v[i] = v_old[i] = -0.0;
+          expect_bitwise_reference(c, mk, m, v_old, v);
+        }
+      }
+    }
+  });
+}
+
+TEST(FctStreaming, BitwiseTheReferenceFormWithSignedZerosAtFusedLoopStarts) {
+  // The fused vector loops take F^c_{k0-1} (and loop A F_{ia0-1}) from a vector broadcast; a
+  // broadcast written as V{} + x turned a -0.0 into +0.0, and V^{n+1}_{k0} = V-bar - (F^c_{k0}
+  // - F^c_{k0-1}) then came out +0.0 where the reference has -0.0 (V-bar = F^c_{k0} =
+  // F^c_{k0-1} = -0.0). Placed at the first fused interface of each block (2, 512, 1024): for
+  // the Boris-Book family V^n = (-1, +0, +0, -0, 10), V~ = (0.01, -0, -1) from k0-2 and k0-1
+  // (F_{k0} - F_{k0-1} = -0 - +0, both F^c zero with S = -1); for Zalesak V^n = (+0, +0, +0,
+  // -0, 1), V~ = (+0, -0, 1) (A_{k0-1} = +0, and A_{k0} < 0 lowers the local minimum k0:
+  // R-_{k0} = +0 / P- = -0.0). Each pattern, rest random, every option set, mass kind and
+  // instruction-set variant.
+  on_every_isa([] {
+    std::mt19937_64 rng(4242);
+    const double z = -0.0;
+    const std::vector<double> vo_bb = {-1.0, 0.0, 0.0, z, 10.0}, v_bb = {0.01, z, -1.0};
+    const std::vector<double> vo_za = {0.0, 0.0, 0.0, z, 1.0}, v_za = {0.0, z, 1.0};
+    for (const Config& c : all_configs()) {
+      for (Masses mk : {Masses::none, Masses::unequal}) {
+        for (int pattern = 0; pattern < 2; ++pattern) {
+          const std::size_t n = 1100;
+          const auto m = make_masses(mk, n, rng);
+          auto v_old = random_values(rng, n, -1.0, 1.0);
+          auto v = random_values(rng, n, -1.0, 1.0);
+          for (std::size_t k0 : {2u, 512u, 1024u}) {
+            const auto& po = pattern == 0 ? vo_bb : vo_za;
+            const auto& pv = pattern == 0 ? v_bb : v_za;
+            for (std::size_t j = 0; j < po.size(); ++j) v_old[k0 - 2 + j] = po[j];
+            for (std::size_t j = 0; j < pv.size(); ++j) v[k0 - 1 + j] = pv[j];
+          }
           expect_bitwise_reference(c, mk, m, v_old, v);
         }
       }
@@ -776,6 +812,70 @@ TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraph) {
             << "trial " << trial << " interface " << k << ": " << f_chain[k] << " vs " << f_general[k];
       }
       EXPECT_EQ(f_general.back(), 0.0);
+    }
+  });
+}
+
+TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraphWithNonFiniteValues) {
+  // The chain kernel drops the general path's tests P > 0, P < 0 (limiters/fct.cpp,
+  // zalesak_pp, zalesak_pm, zalesak_r): R = min(1, Q / P), with P+ = +0.0 and P- = -0.0 where
+  // nothing enters, is 1 there only because Q / P is then +inf or NaN. It keeps the test A != 0
+  // of C A: R- is -0.0 at a local minimum (Q- = +0) that a flux lowers, and a zero flux next to
+  // it would otherwise come out -0.0 * +0.0 = -0.0. So: entries with P = 0 (two zero fluxes)
+  // and Q != 0, local minima next to a zero flux, fluxes +-0, +-inf and NaN (with payloads),
+  // values NaN, +-inf and -0.0 in u_low and u_prev: the general path's bits, NaN payloads and
+  // signs included, with and without masses, u_prev and prelimiting, on every variant.
+  on_every_isa([] {
+    std::mt19937_64 rng(31);
+    const double inf = std::numeric_limits<double>::infinity();
+    const auto nan_with = [](std::uint64_t bits) {
+      double x;
+      std::memcpy(&x, &bits, sizeof x);
+      return x;
+    };
+    const double nan1 = nan_with(0x7ff8000000000123ULL), nan2 = nan_with(0xfff8000000000456ULL);
+    for (int trial = 0; trial < 24; ++trial) {
+      const std::size_t n = trial < 16 ? 3 + static_cast<std::size_t>(trial) * 13
+                                       : 1020 + static_cast<std::size_t>(trial - 16) * 3;
+      std::vector<Pair> chain(n - 1);
+      for (std::size_t k = 0; k + 1 < n; ++k)
+        chain[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)};
+      auto general = chain;
+      general.push_back({0, 0});
+      const auto m = make_masses(trial % 2 ? Masses::unequal : Masses::none, n, rng);
+      auto u_low = random_values(rng, n, -1.0, 1.0);
+      auto u_prev = trial % 4 < 2 ? random_values(rng, n, -1.0, 1.0) : std::vector<double>{};
+      auto raw = random_values(rng, n - 1, -0.5, 0.5);
+      for (std::size_t k = 2; k + 1 < n; k += 7) raw[k] = raw[k - 1] = 0.0;  // P = 0 at k
+      for (std::size_t k = 4; k + 1 < n; k += 11) raw[k] = -0.0;
+      for (std::size_t k = 5; k + 1 < n; k += 13) raw[k] = k % 2 ? nan1 : nan2;
+      for (std::size_t k = 8; k + 1 < n; k += 17) raw[k] = k % 2 ? inf : -inf;
+      for (std::size_t i = 10; i + 1 < n; i += 19) {  // a lowered local minimum, zero flux next
+        u_low[i] = -2.0;
+        if (!u_prev.empty()) u_prev[i] = -2.0;
+        raw[i - 1] = 0.3;
+        raw[i] = i % 2 ? 0.0 : -0.0;
+      }
+      for (std::size_t i = 12; i < n; i += 29) u_low[i] = nan1;
+      for (std::size_t i = 15; i < n; i += 31) u_low[i] = i % 2 ? inf : -inf;
+      for (std::size_t i = 3; i < n; i += 23) u_low[i] = -0.0;
+      if (!u_prev.empty())
+        for (std::size_t i = 7; i < n; i += 37) u_prev[i] = i % 2 ? nan2 : -inf;
+      const ZalesakOptions opt{trial % 3 == 0};
+      auto f_chain = raw;
+      auto f_general = raw;
+      f_general.push_back(0.25);
+      ZalesakWorkspace w1, w2;
+      zalesak_limit(chain, u_low, u_prev, m, f_chain, w1, opt);
+      zalesak_limit(general, u_low, u_prev, m, f_general, w2, opt);
+      std::size_t differ = 0, first = n;
+      for (std::size_t k = 0; k + 1 < n; ++k) {
+        if (std::memcmp(&f_chain[k], &f_general[k], sizeof(double)) != 0) {
+          ++differ;
+          first = std::min(first, k);
+        }
+      }
+      EXPECT_EQ(differ, 0u) << "trial " << trial << " n " << n << ": first at " << first;
     }
   });
 }
