@@ -13,7 +13,8 @@
 //     the solver, which takes exactly dt, cannot pass T: no stop time is set, which spares
 //     ARKODE's interpolation at t_stop (a pass over four vectors per interval);
 //   - fused vector operations are enabled on the serial N_Vectors (one pass per linear
-//     combination instead of one per term);
+//     combination instead of one per term); the explicit adapter's vectors are deferred-copy
+//     vectors with compiled operations (sundials::new_deferred_vector, core/nvector_fast.cpp);
 //   - post-step (FCT): a *SetPostprocessStepFn callback calls d.post_step(t, dt, V^n, V~)
 //     with V^n the previous accepted (corrected) state. Fixed steps keep it without a copy:
 //     the state lives in two N_Vectors used in turn as the solver's output vector (yout,
