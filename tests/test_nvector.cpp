@@ -4,14 +4,19 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "core/integrator.hpp"
+#include "core/run.hpp"
+#include "core/scene.hpp"
 #include "core/nvector_span.hpp"
+#include "studies/catalogue.hpp"
 #include "test_integrator_problems.hpp"
 
 namespace fs = fctlab::sundials;
@@ -295,6 +300,70 @@ TEST(DeferredVector, AFixedErkStepMovesNoStateCopy) {
     EXPECT_EQ(made, 0) << "copies made in " << steps << " steps" << (hook ? " (post-step)" : "");
     EXPECT_EQ(swapped, steps);
   }
+}
+
+}  // namespace
+
+// ---- the precondition of overwrite_view: Discretisation::rhs writes every entry -----------
+
+namespace {
+
+TEST(RhsContract, EveryDiscretisationWritesEveryEntryOfDydt) {
+  // The ERK adapter hands the right-hand side a buffer whose contents are stale
+  // (sundials::overwrite_view): an entry that rhs leaves unwritten would keep another vector's
+  // values. So: dydt filled with NaN before the call, every entry finite after it, for every
+  // discretisation, end condition, interface and stabilisation, at rest and in motion.
+  fctlab::register_everything();
+  const std::string base = R"(scene: contract
+materials: {steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9},
+            al: {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}}
+bodies:
+  - {name: flyer, material: al, from: -0.01, to: 0.0, velocity: 50}
+  - {name: target, material: steel, from: 0.0, to: 0.03}
+end_time: 1e-6
+method: {spacing: 1e-3}
+)";
+  int cases = 0;
+  for (const std::string disc : {"fd", "sph", "fv"}) {
+    for (const std::string ends : {"{left: free, right: free}", "{left: fixed, right: {velocity: -3}}"}) {
+      for (const std::string iface : {"bonded", "separable"}) {
+        for (const std::string stab : {"none", "viscosity", "fct", "[viscosity, fct]"}) {
+          if (disc == "fv" && (stab == "viscosity" || stab == "[viscosity, fct]")) continue;
+          std::vector<std::string> sets = {"method.discretisation=" + disc, "boundaries=" + ends,
+                                           "interfaces=" + iface, "method.stabilisation=" + stab};
+          if (disc == "fv") {
+            sets.push_back("method.fv.time=semi_discrete");
+            sets.push_back("method.integrator.name=ssprk3");
+          }
+          SCOPED_TRACE(disc + " " + ends + " " + iface + " " + stab);
+          std::optional<fctlab::Simulation> sim;
+          try {
+            sim.emplace(fctlab::build_simulation(
+                fctlab::read_scene(fctlab::load_scene_string(base, "contract.yaml", sets))));
+          } catch (const std::exception& e) {
+            ADD_FAILURE() << e.what();
+            continue;
+          }
+          auto& d = *sim->discretisation;
+          std::vector<double> y(d.size()), f(d.size(), std::numeric_limits<double>::quiet_NaN());
+          d.initial_state(y);
+          d.rhs(0.0, y, f);
+          std::size_t unwritten = 0;
+          for (double x : f) unwritten += std::isfinite(x) ? 0 : 1;
+          EXPECT_EQ(unwritten, 0u) << "of " << f.size() << " entries";
+          // Again from a state in motion (a stage of a step).
+          for (std::size_t i = 0; i < y.size(); ++i) y[i] += 1e-9 * f[i];
+          std::fill(f.begin(), f.end(), std::numeric_limits<double>::quiet_NaN());
+          d.rhs(1e-9, y, f);
+          unwritten = 0;
+          for (double x : f) unwritten += std::isfinite(x) ? 0 : 1;
+          EXPECT_EQ(unwritten, 0u) << "of " << f.size() << " entries (second call)";
+          ++cases;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 40);
 }
 
 }  // namespace
