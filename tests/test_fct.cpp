@@ -778,6 +778,33 @@ TEST(Zalesak, RandomPairGraph) {
   }
 }
 
+/// zalesak_limit on the chain (k, k + 1) of n = u_low.size() entries, and on the same pairs
+/// plus a self-pair (ignored: flux 0, no contribution), which sends the same problem down the
+/// general pair-graph path. Returns the interfaces whose results differ in any bit (and
+/// checks that the self-pair's flux came back 0).
+std::vector<std::size_t> chain_vs_general(const std::vector<double>& u_low,
+                                          const std::vector<double>& u_prev,
+                                          const std::vector<double>& m,
+                                          const std::vector<double>& raw, ZalesakOptions opt) {
+  const std::size_t n = u_low.size();
+  std::vector<Pair> chain(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    chain[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)};
+  auto general = chain;
+  general.push_back({0, 0});
+  auto f_chain = raw;
+  auto f_general = raw;
+  f_general.push_back(0.25);
+  ZalesakWorkspace w1, w2;
+  zalesak_limit(chain, u_low, u_prev, m, f_chain, w1, opt);
+  zalesak_limit(general, u_low, u_prev, m, f_general, w2, opt);
+  EXPECT_EQ(f_general.back(), 0.0);
+  std::vector<std::size_t> differ;
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    if (std::memcmp(&f_chain[k], &f_general[k], sizeof(double)) != 0) differ.push_back(k);
+  return differ;
+}
+
 TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraph) {
   // zalesak_limit takes a streaming path when the pairs are a chain (k, k + 1); appending a
   // self-pair (ignored: flux 0, no contribution) sends the same problem down the general
@@ -790,28 +817,14 @@ TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraph) {
     const std::size_t big[] = {1023, 1024, 1025, 1026, 2048, 2049, 3000, 5000};
     for (int trial = 0; trial < 56; ++trial) {
       const std::size_t n = trial < 48 ? 2 + static_cast<std::size_t>(trial) * 7 : big[trial - 48];
-      std::vector<Pair> chain(n - 1);
-      for (std::size_t k = 0; k + 1 < n; ++k)
-        chain[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)};
-      auto general = chain;
-      general.push_back({0, 0});
       const auto m = make_masses(trial % 2 ? Masses::unequal : Masses::none, n, rng);
       const auto u_low = random_values(rng, n, -1.0, 1.0);
       const auto u_prev = trial % 4 < 2 ? random_values(rng, n, -1.0, 1.0) : std::vector<double>{};
       auto raw = random_values(rng, n - 1, -0.5, 0.5);
       if (n > 3) raw[1] = 0.0;
-      const ZalesakOptions opt{trial % 3 == 0};
-      auto f_chain = raw;
-      auto f_general = raw;
-      f_general.push_back(0.25);
-      ZalesakWorkspace w1, w2;
-      zalesak_limit(chain, u_low, u_prev, m, f_chain, w1, opt);
-      zalesak_limit(general, u_low, u_prev, m, f_general, w2, opt);
-      for (std::size_t k = 0; k + 1 < n; ++k) {
-        EXPECT_EQ(std::memcmp(&f_chain[k], &f_general[k], sizeof(double)), 0)
-            << "trial " << trial << " interface " << k << ": " << f_chain[k] << " vs " << f_general[k];
-      }
-      EXPECT_EQ(f_general.back(), 0.0);
+      const auto differ = chain_vs_general(u_low, u_prev, m, raw, ZalesakOptions{trial % 3 == 0});
+      EXPECT_TRUE(differ.empty()) << "trial " << trial << " n " << n << ": " << differ.size()
+                                  << " interfaces differ, the first " << differ.front();
     }
   });
 }
@@ -837,11 +850,6 @@ TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraphWithNonFiniteValues) {
     for (int trial = 0; trial < 24; ++trial) {
       const std::size_t n = trial < 16 ? 3 + static_cast<std::size_t>(trial) * 13
                                        : 1020 + static_cast<std::size_t>(trial - 16) * 3;
-      std::vector<Pair> chain(n - 1);
-      for (std::size_t k = 0; k + 1 < n; ++k)
-        chain[k] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k + 1)};
-      auto general = chain;
-      general.push_back({0, 0});
       const auto m = make_masses(trial % 2 ? Masses::unequal : Masses::none, n, rng);
       auto u_low = random_values(rng, n, -1.0, 1.0);
       auto u_prev = trial % 4 < 2 ? random_values(rng, n, -1.0, 1.0) : std::vector<double>{};
@@ -861,21 +869,9 @@ TEST(Zalesak, ChainFastPathIsBitwiseTheGeneralPairGraphWithNonFiniteValues) {
       for (std::size_t i = 3; i < n; i += 23) u_low[i] = -0.0;
       if (!u_prev.empty())
         for (std::size_t i = 7; i < n; i += 37) u_prev[i] = i % 2 ? nan2 : -inf;
-      const ZalesakOptions opt{trial % 3 == 0};
-      auto f_chain = raw;
-      auto f_general = raw;
-      f_general.push_back(0.25);
-      ZalesakWorkspace w1, w2;
-      zalesak_limit(chain, u_low, u_prev, m, f_chain, w1, opt);
-      zalesak_limit(general, u_low, u_prev, m, f_general, w2, opt);
-      std::size_t differ = 0, first = n;
-      for (std::size_t k = 0; k + 1 < n; ++k) {
-        if (std::memcmp(&f_chain[k], &f_general[k], sizeof(double)) != 0) {
-          ++differ;
-          first = std::min(first, k);
-        }
-      }
-      EXPECT_EQ(differ, 0u) << "trial " << trial << " n " << n << ": first at " << first;
+      const auto differ = chain_vs_general(u_low, u_prev, m, raw, ZalesakOptions{trial % 3 == 0});
+      EXPECT_TRUE(differ.empty()) << "trial " << trial << " n " << n << ": " << differ.size()
+                                  << " interfaces differ, the first " << differ.front();
     }
   });
 }
