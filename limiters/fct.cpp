@@ -243,7 +243,9 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
 // no gain), and a software prefetch of the next block's V^n and V~ from the fused loop (no
 // gain beyond the noise at N = 1e5, 1e6), and block starts moved to where v is 64-byte
 // aligned (std::vector puts it 16 bytes past a boundary; no gain beyond the noise in
-// alternating runs at N = 1e3 .. 1e6). For Zalesak, also tried and dropped: all of B' fused
+// alternating runs at N = 1e3 .. 1e6), and unrolling loop A and the fused loop by two (#pragma
+// GCC unroll 2, which removes the register copies of the carried vectors: no gain either).
+// For Zalesak, also tried and dropped: all of B' fused
 // with C in one vector loop (A_{k+1} .. A_{k+kW} and R+/- of entries k+1 .. k+kW formed one
 // vector ahead, A_k and R_k by lane shifts, nothing stored but V^{n+1}; bitwise the same on
 // every ISA): min over alternating runs, ns per entry incl. the copy, N = 1e3 / 1e4 / 1e5 /
