@@ -121,7 +121,9 @@ class ErkIntegrator final : public SundialsIntegrator {
       // weight function that fills ewt once saves the pass (measured: 3 % of an
       // ssprk3_sundials step on FD at N = 1e5, studies/bench/RESULTS.md). It fills zeros, not
       // SUNDIALS' SMALL_REAL = DBL_MIN: the check then reads 0 exactly, as it reads about 0
-      // with SMALL_REAL, without the subnormal products y_i * DBL_MIN in the norm.
+      // with SMALL_REAL, without the subnormal products y_i * DBL_MIN in the norm. (The
+      // deferred vectors remember the constant fill, so that norm then reads yn only:
+      // core/nvector_fast.cpp, wsqrsum.)
       weights_set_ = nullptr;
       check(ERKStepWFtolerances(mem_, fixed_step_weights), "ERKStepWFtolerances");
       // Fixed steps read no dense output (they land on every output time, see
