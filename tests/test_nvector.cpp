@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/discretisation.hpp"
 #include "core/integrator.hpp"
 #include "core/run.hpp"
 #include "core/scene.hpp"
@@ -364,6 +365,9 @@ method: {spacing: 1e-3}
     }
   }
   EXPECT_EQ(cases, 40);
+  // Every registered discretisation is among those above (a new one must be added here).
+  for (const std::string& name : fctlab::discretisations().names())
+    EXPECT_TRUE(name == "fd" || name == "sph" || name == "fv") << name << " is not checked";
 }
 
 }  // namespace
