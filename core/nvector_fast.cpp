@@ -442,13 +442,19 @@ N_Vector new_with_data(SUNContext ctx, idx n, N_Vector ops_from);
 
 N_Vector clone_deferred(N_Vector w) { return new_with_data(w->sunctx, len(w), w); }
 
-N_Vector clone_empty_deferred(N_Vector w) {
+/// A vector without content, with w's operations.
+N_Vector empty_like(N_Vector w) {
   N_Vector v = N_VNewEmpty(w->sunctx);
-  if (!v) return nullptr;
-  if (N_VCopyOps(w, v) != 0) {
+  if (v && N_VCopyOps(w, v) != 0) {
     N_VFreeEmpty(v);
     return nullptr;
   }
+  return v;
+}
+
+N_Vector clone_empty_deferred(N_Vector w) {
+  N_Vector v = empty_like(w);
+  if (!v) return nullptr;
   auto* d = new Deferred{};
   d->serial.length = len(w);
   d->serial.own_data = SUNFALSE;
@@ -577,12 +583,8 @@ void set_fast_ops(N_Vector_Ops o) {
 N_Vector new_with_data(SUNContext ctx, idx n, N_Vector ops_from) {
   N_Vector v = nullptr;
   if (ops_from) {
-    v = N_VNewEmpty(ctx);
+    v = empty_like(ops_from);  // (in ops_from's context, which is ctx)
     if (!v) return nullptr;
-    if (N_VCopyOps(ops_from, v) != 0) {
-      N_VFreeEmpty(v);
-      return nullptr;
-    }
   } else {
     // The serial vector's operations, then every one that touches data replaced.
     v = N_VNewEmpty_Serial(n, ctx);

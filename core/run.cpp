@@ -132,9 +132,9 @@ class RunObserver final : public StepObserver {
   static constexpr double kMaxSteps = 1e9;
   void check_crawl(double t, long step) {
     const double mean_dt = (t - window_t_) / static_cast<double>(kCrawlWindow);
-    const bool first = window_step_ < 0;
+    const bool first = !window_started_;
     window_t_ = t;
-    window_step_ = step;
+    window_started_ = true;
     if (first) return;
     const double remaining = t_end_ - t;
     if (remaining <= 0 || mean_dt * kMaxSteps >= remaining) return;
@@ -154,7 +154,7 @@ class RunObserver final : public StepObserver {
   Clock::time_point start_, last_{};
   std::string hint_;
   double window_t_ = 0;    ///< time at the start of the current crawl window, s
-  long window_step_ = -1;  ///< its step number (-1: none yet)
+  bool window_started_ = false;  ///< false until the first window has begun
 };
 
 nlohmann::json error_json(const FieldError& e) {

@@ -50,12 +50,15 @@ void require(bool ok, const char* what) {
                 a, b, where);
   throw std::logic_error(buf);
 }
-/// The contracts (fct.hpp) are about finite fields: with an infinite or NaN entry in V^n or
-/// V~, the bounds are not checked (the kernels must still give the reference's bits,
-/// tests/test_fct.cpp, FctStreaming.*NonFinite*).
-bool all_finite(std::span<const double> a, std::span<const double> b) {
+/// Contract 2 (no new extrema of the diffused field, fct.hpp) holds for these options and for
+/// finite fields: with an infinite or NaN entry in V^n or V~ the bounds are not checked (the
+/// kernels must still give the reference's bits, tests/test_fct.cpp, FctStreaming.*NonFinite*).
+bool bounds_guaranteed(const FctOptions& options, std::span<const double> v_old,
+                       std::span<const double> v) {
   const auto finite = [](double x) { return std::isfinite(x); };
-  return std::all_of(a.begin(), a.end(), finite) && std::all_of(b.begin(), b.end(), finite);
+  return (options.limiter != FctLimiter::boris_book || options.prelimit ||
+          options.sign_from_diffused || options.form == FctForm::explicit_) &&
+         std::all_of(v_old.begin(), v_old.end(), finite) && std::all_of(v.begin(), v.end(), finite);
 }
 #endif
 
@@ -68,7 +71,7 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
   const FctEtas eta = fct_coefficients(options, courant);
   if (n < 2) return;  // no interface: nothing moves
 #ifdef FCTLAB_CHECK_INVARIANTS
-  const bool finite_input = all_finite(v_old, v);
+  const bool bounded = bounds_guaranteed(options, v_old, v);  // before v becomes V^{n+1}
 #endif
 
   // Interfaces k = 0 .. nf-1, interface k between entries k and up(k).
@@ -181,9 +184,6 @@ void correct_chain(std::span<const double> v_old, std::span<double> v, std::span
   if (std::abs(after - before) > 1e-12 * scale + 1e-300)
     invariant_failed("sum m V not conserved", after, before, 0);
   // Contract 2: bounds of the diffused field over i-1 .. i+1, where guaranteed.
-  const bool bounded = (options.limiter != FctLimiter::boris_book || options.prelimit ||
-                        options.sign_from_diffused || options.form == FctForm::explicit_) &&
-                       finite_input;
   // With open ends (Boris-Book family) the two end entries are not bounded.
   const bool open = options.open_ends && !periodic && options.limiter != FctLimiter::zalesak;
   if (bounded) {
@@ -342,9 +342,7 @@ template <bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit>
 // (unaligned). std::min(a, b) is (b < a) ? b : a and std::max(a, b) is (a < b) ? b : a;
 // vmin and vmax are those selects lane by lane (the same result, NaN and signed zeros
 // included), std::abs clears the sign bit, as vabs does.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"  // vectors passed between always-inline helpers only
-#endif
+// (GCC's -Wpsabi note on these vectors is silenced for this file in limiters/CMakeLists.txt.)
 template <int kW>
 struct Vec;
 template <>
@@ -694,9 +692,7 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
 
 #ifdef FCTLAB_CHECK_INVARIANTS
   double before = 0.0, after = 0.0, scale = 0.0;
-  const bool bounded = (options.limiter != FctLimiter::boris_book || options.prelimit ||
-                        options.sign_from_diffused || options.form == FctForm::explicit_) &&
-                       all_finite(v_old, v);
+  const bool bounded = bounds_guaranteed(options, v_old, v);
   const bool open = options.open_ends && !kZalesak;  // Zalesak has no end rule
 #endif
   const auto m = [&](idx i) { return mass_of<kUnit>(ms, i); };

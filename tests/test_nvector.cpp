@@ -32,15 +32,11 @@ bool same_bits(std::span<const double> a, std::span<const double> b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-struct ContextGuard {
-  SUNContext ctx = nullptr;
-  ContextGuard() {
-    if (SUNContext_Create(nullptr, &ctx) != 0) ctx = nullptr;
-  }
-  ~ContextGuard() {
-    if (ctx) SUNContext_Free(&ctx);
-  }
-};
+fs::Context new_context() {
+  SUNContext c = nullptr;
+  if (SUNContext_Create(nullptr, &c) != 0) c = nullptr;
+  return fs::Context(c);
+}
 
 /// A random sequence of the operations ERKStep and its relatives use, run on deferred vectors
 /// and on plain serial vectors with the same (fast) operations: after every operation each
@@ -48,13 +44,13 @@ struct ContextGuard {
 /// with a fixed probe (a read that moves nothing, so the pending copies stay pending) and,
 /// every few operations, element by element through const_view (which materialises them).
 TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
-  ContextGuard g;
-  ASSERT_NE(g.ctx, nullptr);
+  const fs::Context ctx = new_context();
+  ASSERT_NE(ctx, nullptr);
   constexpr sunindextype n = 37;
   constexpr int nv = 6;
-  fs::Vector proto(fs::new_deferred_vector(n, g.ctx));
+  fs::Vector proto(fs::new_deferred_vector(n, ctx.get()));
   ASSERT_TRUE(proto && fs::is_deferred(proto.get()));
-  fs::Vector plain_proto(N_VNew_Serial(n, g.ctx));
+  fs::Vector plain_proto(N_VNew_Serial(n, ctx.get()));
   N_VEnableFusedOps_Serial(plain_proto.get(), SUNTRUE);
   fs::use_fast_serial_ops(plain_proto.get());
   std::vector<fs::Vector> d, p;
@@ -201,9 +197,9 @@ TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
 }
 
 TEST(DeferredVector, CopiesMoveDataOnlyWhenTheSourceChanges) {
-  ContextGuard g;
-  ASSERT_NE(g.ctx, nullptr);
-  fs::Vector x(fs::new_deferred_vector(4, g.ctx));
+  const fs::Context ctx = new_context();
+  ASSERT_NE(ctx, nullptr);
+  fs::Vector x(fs::new_deferred_vector(4, ctx.get()));
   fs::Vector z(N_VClone(x.get()));
   N_VConst(2.0, x.get());
   N_VConst(-1.0, z.get());
@@ -364,7 +360,7 @@ method: {spacing: 1e-3}
       }
     }
   }
-  EXPECT_EQ(cases, 40);
+  EXPECT_EQ(cases, 40);  // 3 x 2 x 2 x 4 combinations, less FV's 8 with viscosity
   // Every registered discretisation is among those above (a new one must be added here).
   for (const std::string& name : fctlab::discretisations().names())
     EXPECT_TRUE(name == "fd" || name == "sph" || name == "fv") << name << " is not checked";
