@@ -417,6 +417,80 @@ template <int kW, int kS>
   }(std::make_index_sequence<kW>{});
 }
 
+// shift<kW, kS>(a, b) as two steps: rotate each vector by kS lanes (rot; lane i takes lane
+// (i - kS) mod kW), then take each lane from the rotated a or the rotated b (join). Only
+// data move, so the result is shift's, bit for bit. A loop that shifts across consecutive
+// vectors then rotates each vector once and carries it to the next iteration (Shifted),
+// one single-source permute and one blend per shift. This is the AVX2 form (kW = 4), where
+// a two-source lane shift is a vperm2f128 and a vshufpd: on the Zen 1 bench machine (128-bit
+// FP pipes) vperm2f128 is 8 micro-ops against vpermpd's 3 and vblendpd's 2 (AMD's Zen
+// software optimisation guide, Agner Fog's instruction tables), and on other AVX2 cores the
+// pair is the same two shuffle-port operations as before, one of them now a blend, which
+// runs on any vector ALU. The baseline (one shufpd) and AVX-512 (one valignq) keep shift.
+// Measured on a Zen 1 machine (AMD EPYC family 23 model 1, AVX2, no AVX-512; shared, its
+// speed moving by 2x between phases), ns per entry incl. the benchmark's restoring copy, min
+// over 8 alternating runs of the two executables, N = 1e3 / 1e5: BM_FctStep 6.03 / 7.05 ->
+// 5.00 / 6.07, Widened 6.56 / 7.91 -> 6.15 / 7.65, FctStepZalesak 7.95 / 9.24 -> 7.62 / 9.01
+// (with this, the max(0, b) of limit_vector as one instruction). Before, the AVX2 variant
+// was no faster than the baseline one on that machine (BM_FctStep 3.38 against 2.74 at 1e3).
+template <int kW, int kS>
+[[gnu::always_inline]] inline typename Vec<kW>::d rot(typename Vec<kW>::d x) {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return __builtin_shufflevector(x, x, ((static_cast<int>(I) - kS + 2 * kW) % kW)...);
+  }(std::make_index_sequence<kW>{});
+}
+template <int kW, int kS>
+[[gnu::always_inline]] inline typename Vec<kW>::d join(typename Vec<kW>::d ra,
+                                                       typename Vec<kW>::d rb) {
+  constexpr int kFromA = kS > 0 ? kS : kW + kS;  // lanes [0, kFromA) come from a
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  if constexpr (kW == 4) {
+    // vblendpd by name (only ever inlined into the AVX2 variant): as a shuffle, GCC 12 emits
+    // the half-and-half join (kS = +-2) as a vperm2f128, the 8 micro-op instruction this
+    // form is there to avoid. (The AVX2 builtins and intrinsics cannot be named in code that
+    // is not itself compiled for AVX2; an asm operand can.)
+    typename Vec<kW>::d out;
+    __asm__("vblendpd %3, %2, %1, %0" : "=x"(out) : "x"(ra), "x"(rb), "i"((0xf << kFromA) & 0xf));
+    return out;
+  }
+#endif
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return __builtin_shufflevector(ra, rb, (static_cast<int>(I) < kFromA ? I : kW + I)...);
+  }(std::make_index_sequence<kW>{});
+}
+/// Whether the streaming kernels use the rotate-and-join form of shift (above).
+template <int kW>
+inline constexpr bool kRotateShifts = kW == 4;
+
+/// shift<kW, kS>(a, b) along a sequence of vectors x_0, x_1, ...: after start(x_0), next(x_j)
+/// returns shift<kW, kS>(x_{j-1}, x_j) (kS > 0: lanes of the entries before x_j's), and x_j
+/// becomes the one before; in the rotate-and-join form each x is rotated once.
+template <int kW, int kS>
+struct Shifted {
+  using V = typename Vec<kW>::d;
+  V held;  // x_{j-1}, or rot(x_{j-1}) in the rotate-and-join form
+  explicit Shifted(V first) { start(first); }
+  [[gnu::always_inline]] void start(V x) {
+    if constexpr (kRotateShifts<kW>) {
+      held = rot<kW, kS>(x);
+    } else {
+      held = x;
+    }
+  }
+  [[gnu::always_inline]] V next(V x) {
+    if constexpr (kRotateShifts<kW>) {
+      const V r = rot<kW, kS>(x);
+      const V out = join<kW, kS>(held, r);
+      held = r;
+      return out;
+    } else {
+      const V out = shift<kW, kS>(held, x);
+      held = x;
+      return out;
+    }
+  }
+};
+
 /// limit_interior for the kW interfaces k .. k+kW-1 at once, as a vector of F^c: the same
 /// operations, lane by lane, in the same order. The Deltas Delta_{k-2} .. Delta_{k+2} (eq. 9)
 /// of the lanes come from `deltas` (SlidingDeltas, below).
@@ -472,7 +546,9 @@ template <int kW, bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPreli
       bound = vmin(bound, sx(m1 * deltas.template at<-2>()));
     }
   }
-  const V c = sx(vmax(zero, bound));  // max(0, b) is never NaN
+  // max(0, b) is never NaN; with 0 in a register (vopaque) it is one max instruction, with
+  // the constant GCC 12 emits a comparison and an and.
+  const V c = sx(vmax(vopaque<V>(0.0), bound));
   if constexpr (kPrelimit) {
     return f * d0 < zero ? zero : c;
   } else {
@@ -489,26 +565,40 @@ template <int kW>
 struct SlidingDeltas {
   using V = typename Vec<kW>::d;
   const double* vb;
-  V prev, cur, next;
-  SlidingDeltas(const double* vbar, std::ptrdiff_t k) : vb(vbar) {
-    prev = delta(k - kW);
-    cur = delta(k);
-  }
+  V cur, next;
+  // Delta_{k-kS} of the lanes for kS = 1, -1, 2, -2 (made in load_next; the ones a limiter
+  // does not use are dead code, removed by the compiler with their Shifted state).
+  V at1, atm1, at2, atm2;
+  Shifted<kW, 1> s1;
+  Shifted<kW, -1> sm1;
+  Shifted<kW, 2> s2;
+  Shifted<kW, -2> sm2;
+  SlidingDeltas(const double* vbar, std::ptrdiff_t k)
+      : vb(vbar), cur(delta(k)), s1(delta(k - kW)), sm1(cur), s2(delta(k - kW)), sm2(cur) {}
   V delta(std::ptrdiff_t j) const { return vload<V>(vb + j + 1) - vload<V>(vb + j); }
-  void load_next(std::ptrdiff_t k) { next = delta(k + kW); }
-  void advance() {
-    prev = cur;
-    cur = next;
+  void load_next(std::ptrdiff_t k) {
+    next = delta(k + kW);
+    at1 = s1.next(cur);    // shift(prev, cur)
+    atm1 = sm1.next(next);  // shift(cur, next)
+    if constexpr (kRotateShifts<kW>) {
+      // rot<2> = rot<-2> when kW = 4: sm2 holds rot(cur) already, s2 rot(prev).
+      at2 = join<kW, 2>(s2.held, sm2.held);
+      s2.held = sm2.held;
+    } else {
+      at2 = s2.next(cur);
+    }
+    atm2 = sm2.next(next);
   }
+  void advance() { cur = next; }
   V at0() const { return cur; }
   /// Delta_{k - kS} of each lane.
   template <int kS>
   V at() const {
-    if constexpr (kS > 0) {
-      return shift<kW, kS>(prev, cur);
-    } else {
-      return shift<kW, kS>(cur, next);
-    }
+    static_assert(kS == 1 || kS == -1 || kS == 2 || kS == -2);
+    if constexpr (kS == 1) return at1;
+    if constexpr (kS == -1) return atm1;
+    if constexpr (kS == 2) return at2;
+    if constexpr (kS == -2) return atm2;
   }
 };
 
@@ -527,20 +617,22 @@ template <int kW, bool kUnit, class Limit>
                                                           const double* __restrict ms,
                                                           double* __restrict fc, double* out) {
   using V = typename Vec<kW>::d;
-  V prev = vbroadcast<V>(fc[k0 - 1]);  // only its last lane, F^c_{k0-1}, is used
+  // Only the last lane of the first vector, F^c_{k0-1}, is used.
+  Shifted<kW, 1> prev(vbroadcast<V>(fc[k0 - 1]));
+  V last{};
   const auto step = [&](std::ptrdiff_t k) {
     const V c = limit(k);
-    const V dc = c - shift<kW, 1>(prev, c);  // F^c_i - F^c_{i-1}
+    const V dc = c - prev.next(c);  // F^c_i - F^c_{i-1}
     if constexpr (kUnit) {
       vstore(out + k, vload<V>(vb + k) - dc);  // eq. 10
     } else {
       vstore(out + k, vload<V>(vb + k) - dc / vload<V>(ms + k));
     }
-    prev = c;
+    last = c;
   };
   std::ptrdiff_t k = k0;
   for (; k + kW <= k1; k += kW) step(k);
-  if (k > k0) fc[k - 1] = prev[kW - 1];
+  if (k > k0) fc[k - 1] = last[kW - 1];
   return k;
 }
 
@@ -756,17 +848,16 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
         }
       };
       // Only the last lane, F_{ia0-1}, is used (ia0 >= 1: interface ia0-1 exists).
-      V f_prev = vbroadcast<V>(kUnit ? eta1 * (vo[ia0] - vo[ia0 - 1])
-                                     : eta1 * mh(ia0 - 1) * (vo[ia0] - vo[ia0 - 1]));
+      Shifted<kW, 1> f_prev(vbroadcast<V>(kUnit ? eta1 * (vo[ia0] - vo[ia0 - 1])
+                                                : eta1 * mh(ia0 - 1) * (vo[ia0] - vo[ia0 - 1])));
       for (; ia + kW <= ia1; ia += kW) {
         const V f = flux_vector(ia);
-        const V df = f - shift<kW, 1>(f_prev, f);  // F_i - F_{i-1}
+        const V df = f - f_prev.next(f);  // F_i - F_{i-1}
         if constexpr (kUnit) {
           vstore(vbar + ia, vload<V>(vv + ia) + df);  // eq. 7
         } else {
           vstore(vbar + ia, vload<V>(vv + ia) + df / vload<V>(ms + ia));
         }
-        f_prev = f;
       }
     }
     for (idx i = ia; i < ia1; ++i) {
