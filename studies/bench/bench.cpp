@@ -23,6 +23,7 @@
 #include <cstdlib>
 #include <new>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/nvector_span.hpp"
@@ -113,6 +114,61 @@ void BM_Stream(benchmark::State& state) {
   state.counters["bytes_per_item"] = 16;
 }
 BENCHMARK(BM_Stream)->Apply(sizes);
+
+// ---- BM_Divide: the division floor of Zalesak's limiter ---------------------------------
+// b = a / c over N doubles, in vectors of the width the FCT kernels use in this run
+// (fct_kernel_isa: 2, 4 or 8 lanes; GCC vector extensions, one vector division per vector).
+// Zalesak's R+ = min(1, Q+/P+) and R- = min(1, Q-/P-) are two divisions per entry that no
+// exact rewrite removes, so twice this time per item (at N = 1e3, where a, b, c sit in L1 and
+// the division unit is the limit) is a floor under BM_ZalesakStep and BM_FctStepZalesak that
+// the study sets against the streaming time.
+template <int kW>
+[[gnu::always_inline]] inline void divide_body(const double* a, const double* c, double* b,
+                                               std::size_t n) {
+  typedef double V __attribute__((vector_size(8 * kW)));
+  std::size_t i = 0;
+  for (; i + kW <= n; i += kW) {
+    V x, y;
+    __builtin_memcpy(&x, a + i, sizeof x);
+    __builtin_memcpy(&y, c + i, sizeof y);
+    const V q = x / y;
+    __builtin_memcpy(b + i, &q, sizeof q);
+  }
+  for (; i < n; ++i) b[i] = a[i] / c[i];
+}
+void divide2(const double* a, const double* c, double* b, std::size_t n) {
+  divide_body<2>(a, c, b, n);
+}
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+[[gnu::target("avx2")]] void divide4(const double* a, const double* c, double* b, std::size_t n) {
+  divide_body<4>(a, c, b, n);
+}
+[[gnu::target("avx512f,avx512vl,avx512dq")]] void divide8(const double* a, const double* c,
+                                                          double* b, std::size_t n) {
+  divide_body<8>(a, c, b, n);
+}
+#endif
+void BM_Divide(benchmark::State& state) {
+  const auto a = random_field(state.range(0), 6);
+  auto c = random_field(state.range(0), 7);
+  for (auto& x : c) x = 1.5 + 0.5 * x;  // in [1, 2]: no zero, no subnormal quotient
+  std::vector<double> b(a.size());
+  auto divide = divide2;
+  const std::string isa = limiters::fct_kernel_isa();
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  if (isa == "avx2") divide = divide4;
+  if (isa == "avx512") divide = divide8;
+#endif
+  for (auto _ : state) {
+    divide(a.data(), c.data(), b.data(), b.size());
+    benchmark::DoNotOptimize(b.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.counters["bytes_per_item"] = 24;  // read a and c, write b
+  state.counters["divisions_per_item"] = 1;
+}
+BENCHMARK(BM_Divide)->Apply(sizes);
 
 void fct_step(benchmark::State& state, limiters::FctLimiter limiter) {
   const auto v_old = random_field(state.range(0), 2);

@@ -97,6 +97,9 @@ def machine(context):
     cxx = subprocess.run(["c++", "--version"], capture_output=True, text=True).stdout.splitlines()
     return {
         "model": info.get("Model name", platform.processor()),
+        "family": info.get("CPU family", "?"),  # with model_number: which core (23/1: Zen 1)
+        "model_number": info.get("Model", "?"),
+        "avx512": "avx512f" in info.get("Flags", "").split(),
         "cpus": info.get("CPU(s)", str(os.cpu_count())),
         "threads_per_core": info.get("Thread(s) per core", "?"),
         "caches": caches,
@@ -139,12 +142,15 @@ def main():
                                 f"--benchmark_min_time={min_time}"],
                       os.path.join(tmp, "bench.json"))
             mem_doc = run(a.bench, ["--benchmark_filter=BM_Memory"], os.path.join(tmp, "mem.json"))
+            # The machine is saved with the numbers, so that tables made again from this file
+            # (--json) on another machine still name the one that ran them.
+            doc["machine"] = machine(doc["context"])
             with open(os.path.join(a.out, "bench_last.json"), "w") as f:
                 json.dump({"benchmarks": doc["benchmarks"] + mem_doc["benchmarks"],
-                           "context": doc["context"]}, f, indent=1)
+                           "context": doc["context"], "machine": doc["machine"]}, f, indent=1)
     runs = collect(doc)
     runs.update(collect(mem_doc))
-    mach = machine(doc.get("context", {}))
+    mach = doc.get("machine") or machine(doc.get("context", {}))
 
     def t(kernel, n, which="min"):
         r = runs.get((kernel, n))
@@ -162,8 +168,9 @@ def main():
       "rerun: see the end of this file.\n")
     w("## Machine\n")
     c = mach["caches"]
-    w(f"- CPU: {mach['model']}, {mach['cpus']} CPUs ({mach['threads_per_core']} thread per core), "
-      f"{mach['mhz']} MHz nominal")
+    w(f"- CPU: {mach['model']} (family {mach.get('family', '?')}, model "
+      f"{mach.get('model_number', '?')}), {mach['cpus']} CPUs ({mach['threads_per_core']} "
+      f"thread per core), {mach['mhz']} MHz nominal")
     w(f"- caches (getconf): L1d {kib(c.get('LEVEL1_DCACHE_SIZE', 0))}, "
       f"L2 {kib(c.get('LEVEL2_CACHE_SIZE', 0))}, L3 {kib(c.get('LEVEL3_CACHE_SIZE', 0))} "
       "(as the virtual machine reports them)")
@@ -216,6 +223,29 @@ def main():
             w(f"| {k[3:]} | {b:.0f} | {n:.0e} | {ns:.3f} ({med:.3f}) | {net:.3f} | {gbs:.1f} | "
               f"{frac:.2f} | {x:.1f} |")
     w("")
+
+    # --- the division floor of Zalesak's limiter
+    dv = per_item("BM_Divide", 1000)
+    if dv is not None:
+        w("## Zalesak's limiter: the floor its two divisions set\n")
+        w("R+ = min(1, Q+/P+) and R- = min(1, Q-/P-) take two divisions per entry, which no exact "
+          "rewrite removes. BM_Divide times b = a / c in vectors of the FCT kernels' width "
+          f"({mach['fct_isa']}); at N = 1e3 its arrays sit in L1 and the division unit is its "
+          f"limit: {dv:.3f} ns per division in this run (larger N add its own memory traffic: "
+          + ", ".join(f"{per_item('BM_Divide', n):.3f} at {n:.0e}" for n in sizes
+                      if n != 1000 and per_item("BM_Divide", n) is not None) + "). "
+          "Twice the 1e3 figure is a floor under both Zalesak kernels at every N; `floor x "
+          "stream` sets it against the streaming time of the kernel's bytes, as in the table "
+          "above: the 2x target is out of reach wherever it exceeds 2.\n")
+        w("| kernel | bytes/item | N | floor ns/item | floor x stream | measured x stream |")
+        w("|---|---|---|---|---|---|")
+        for k, b in (("BM_FctStepZalesak", 24), ("BM_ZalesakStep", 32)):
+            for n in sizes:
+                meas = fct_ratio.get((k, n))
+                w(f"| {k[3:]} | {b} | {n:.0e} | {2 * dv:.3f} | "
+                  f"{2 * dv / (b / stream_bw[n]):.1f} | "
+                  f"{'-' if meas is None else f'{meas:.1f}'} |")
+        w("")
 
     # --- before / after
     if a.before:
@@ -330,7 +360,8 @@ def main():
     w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench   # about 5 min")
     w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench --quick  # smoke")
     w("# tables again from saved runs, with the before/after table (bench_before.json: the")
-    w("# committed code cce18e4 before these changes, built and run the same way):")
+    w("# committed code cce18e4 before these changes, built and run the same way, on the")
+    w("# AVX-512 machine of 2026-12-16: compare it only with runs of that machine):")
     w("/usr/bin/python3 studies/bench/run_bench_study.py --json studies/bench/bench_last.json \\")
     w("        --before studies/bench/bench_before.json")
     w("build/fctlab_bench --benchmark_filter=FctStep --benchmark_repetitions=5   # one kernel")
