@@ -561,7 +561,10 @@ template <int kW, bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPreli
 /// the Deltas k-2 .. k+2 of the limiter are lane shifts of them. Lanes of the outer vectors
 /// beyond the two next to the middle one may read V-bar outside the block's range (scratch
 /// memory, in bounds): they are never used.
-template <int kW>
+/// kReload (the avx2_reload variant): Delta_{k-2} .. Delta_{k+2} are formed again from V-bar
+/// reloaded from L1 instead of shifted, the same subtraction of the same operands (the same
+/// bits): fewer floating-point-pipe operations and more loads, see kIsas.
+template <int kW, bool kReload = false>
 struct SlidingDeltas {
   using V = typename Vec<kW>::d;
   const double* vb;
@@ -578,6 +581,13 @@ struct SlidingDeltas {
   V delta(std::ptrdiff_t j) const { return vload<V>(vb + j + 1) - vload<V>(vb + j); }
   void load_next(std::ptrdiff_t k) {
     next = delta(k + kW);
+    if constexpr (kReload) {
+      at1 = delta(k - 1);
+      atm1 = delta(k + 1);
+      at2 = delta(k - 2);
+      atm2 = delta(k + 2);
+      return;
+    }
     at1 = s1.next(cur);    // shift(prev, cur)
     atm1 = sm1.next(next);  // shift(cur, next)
     if constexpr (kRotateShifts<kW>) {
@@ -742,7 +752,7 @@ template <class V>
   return f != zero ? c * f : f;
 }
 
-template <int kW, bool kUnit, FctLimiter kLimiter>
+template <int kW, bool kUnit, FctLimiter kLimiter, bool kReload = false>
 [[gnu::always_inline]] inline void correct_closed_streaming_body(
     std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
     const FctEtas& eta, const FctOptions& options, FctWorkspace& work) {
@@ -852,7 +862,13 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
                                                 : eta1 * mh(ia0 - 1) * (vo[ia0] - vo[ia0 - 1])));
       for (; ia + kW <= ia1; ia += kW) {
         const V f = flux_vector(ia);
-        const V df = f - f_prev.next(f);  // F_i - F_{i-1}
+        V fm1;
+        if constexpr (kReload) {
+          fm1 = flux_vector(ia - 1);  // F_{i-1} formed again from V^n (the same bits)
+        } else {
+          fm1 = f_prev.next(f);
+        }
+        const V df = f - fm1;  // F_i - F_{i-1}
         if constexpr (kUnit) {
           vstore(vbar + ia, vload<V>(vv + ia) + df);  // eq. 7
         } else {
@@ -1002,7 +1018,7 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
       const double* w = phoenical ? vv : vbar;
       idx kf = ki0;
       const auto fused = [&]<bool kSfd, bool kPre>() {
-        SlidingDeltas<kW> deltas(vbar, ki0);
+        SlidingDeltas<kW, kReload> deltas(vbar, ki0);
         const auto limit = [&](idx k) {
           deltas.load_next(k);
           const auto c = limit_vector<kW, kUnit, kWidened, kSfd, kPre>(k, eta2, w, ms, deltas);
@@ -1065,11 +1081,14 @@ template <int kW, bool kUnit, FctLimiter kLimiter>
 // for AVX2 with the former six-array block; with the three-loop block 1.0 (AVX2) and 0.8-0.9
 // (AVX-512); the fused vector form: see the block comment of the streaming kernel, and
 // studies/bench/RESULTS.md for the current figures.
-enum class Isa { baseline, avx2, avx512 };
+enum class Isa { baseline, avx2, avx2_reload, avx512 };
 /// The variants, narrowest first, with their names (fct_kernel_isa, fct_kernel_isas,
 /// set_fct_kernel_isa).
 constexpr std::pair<Isa, const char*> kIsas[] = {
-    {Isa::baseline, "baseline"}, {Isa::avx2, "avx2"}, {Isa::avx512, "avx512"}};
+    {Isa::baseline, "baseline"},
+    {Isa::avx2, "avx2"},
+    {Isa::avx2_reload, "avx2_reload"},
+    {Isa::avx512, "avx512"}};
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #define FCTLAB_FCT_X86 1
@@ -1081,6 +1100,7 @@ bool isa_supported(Isa isa) {
     case Isa::baseline:
       return true;
     case Isa::avx2:
+    case Isa::avx2_reload:
       return __builtin_cpu_supports("avx2");
     case Isa::avx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
@@ -1092,10 +1112,27 @@ bool isa_supported(Isa isa) {
 #endif
 }
 
+/// Whether the AVX2 kernels should reload and re-form neighbours rather than shift them: on
+/// Zen 1 (128-bit pipes, where every AVX2 operation is two micro-ops and the pipes, not the
+/// loads, are the limit) measured faster, min over 8 alternating runs, ns per entry incl. the
+/// copy, N = 1e3 / 1e5: BM_FctStep 4.50 / 4.90 -> 3.61 / 4.10, widened 5.51 / 6.18 -> 4.97 /
+/// 6.02, FctStepZalesak (loop A only) unchanged. Elsewhere the shifts stay: on the AVX-512
+/// machine of 2026-12-16 forming each Delta and flux once by shifts was 12 % faster with AVX2
+/// (Boris-Book 0.97 -> 0.85 ns per entry at N = 1e4, the streaming kernel's block comment), and on cores with 256-bit pipes the
+/// extra subtractions and multiplications compete with the limiter's arithmetic.
+bool prefers_reloads() {
+#ifdef FCTLAB_FCT_X86
+  return __builtin_cpu_is("znver1");
+#else
+  return false;
+#endif
+}
+
 std::atomic<Isa>& isa_choice() {
   static std::atomic<Isa> choice{isa_supported(Isa::avx512) ? Isa::avx512
-                                 : isa_supported(Isa::avx2) ? Isa::avx2
-                                                            : Isa::baseline};
+                                 : isa_supported(Isa::avx2)   ? (prefers_reloads() ? Isa::avx2_reload
+                                                                                   : Isa::avx2)
+                                                              : Isa::baseline};
   return choice;
 }
 
@@ -1109,14 +1146,14 @@ void correct_closed_streaming_base(std::span<const double> v_old, std::span<doub
 }
 
 #ifdef FCTLAB_FCT_X86
-template <bool kUnit, FctLimiter kLimiter>
+template <bool kUnit, FctLimiter kLimiter, bool kReload>
 [[gnu::target("avx2")]] void correct_closed_streaming_avx2(std::span<const double> v_old,
                                                            std::span<double> v,
                                                            std::span<const double> mass,
                                                            const FctEtas& eta,
                                                            const FctOptions& options,
                                                            FctWorkspace& work) {
-  correct_closed_streaming_body<4, kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+  correct_closed_streaming_body<4, kUnit, kLimiter, kReload>(v_old, v, mass, eta, options, work);
 }
 template <bool kUnit, FctLimiter kLimiter>
 [[gnu::target("avx512f,avx512vl,avx512dq")]] void correct_closed_streaming_avx512(
@@ -1135,7 +1172,11 @@ void correct_closed_streaming(std::span<const double> v_old, std::span<double> v
     case Isa::avx512:
       return correct_closed_streaming_avx512<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
     case Isa::avx2:
-      return correct_closed_streaming_avx2<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+      return correct_closed_streaming_avx2<kUnit, kLimiter, false>(v_old, v, mass, eta, options,
+                                                                   work);
+    case Isa::avx2_reload:
+      return correct_closed_streaming_avx2<kUnit, kLimiter, true>(v_old, v, mass, eta, options,
+                                                                  work);
 #endif
     default:
       return correct_closed_streaming_base<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
@@ -1436,6 +1477,7 @@ void zalesak_chain_dispatch(std::span<const double> u_low, std::span<const doubl
     case Isa::avx512:
       return zalesak_chain_avx512<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
     case Isa::avx2:
+    case Isa::avx2_reload:  // the chain kernel has no lane shifts: one AVX2 form
       return zalesak_chain_avx2<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 #endif
     default:

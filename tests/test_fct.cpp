@@ -223,7 +223,13 @@ TEST(FctStreaming, KernelIsaChoice) {
   const auto isas = fct_kernel_isas();
   ASSERT_FALSE(isas.empty());
   EXPECT_EQ(isas.front(), "baseline");
-  EXPECT_EQ(fct_kernel_isa(), isas.back());  // the widest one by default
+  // The widest one by default; with AVX2 but no AVX-512, one of the two AVX2 forms.
+  const std::string widest = isas.back();
+  if (widest == "avx2_reload") {
+    EXPECT_TRUE(fct_kernel_isa() == "avx2" || fct_kernel_isa() == "avx2_reload");
+  } else {
+    EXPECT_EQ(fct_kernel_isa(), widest);
+  }
   EXPECT_THROW(set_fct_kernel_isa("sse9"), std::invalid_argument);
 }
 

@@ -156,7 +156,7 @@ void BM_Divide(benchmark::State& state) {
   auto divide = divide2;
   const std::string isa = limiters::fct_kernel_isa();
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  if (isa == "avx2") divide = divide4;
+  if (isa == "avx2" || isa == "avx2_reload") divide = divide4;
   if (isa == "avx512") divide = divide8;
 #endif
   for (auto _ : state) {
@@ -395,8 +395,8 @@ BENCHMARK(BM_MemoryFv)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecon
 
 }  // namespace
 
-// Google Benchmark's main, plus --fct_isa=baseline|avx2|avx512 to time one instruction-set
-// variant of the FCT kernels (default: the widest the CPU has; all give the same bits), and
+// Google Benchmark's main, plus --fct_isa=baseline|avx2|avx2_reload|avx512 to time one
+// instruction-set variant of the FCT kernels (default: the widest the CPU has; all give the same bits), and
 // the variant used in the JSON context (fct_kernel_isa), which the study reports.
 int main(int argc, char** argv) {
   std::vector<char*> args;
