@@ -1,5 +1,7 @@
-// fctlab_bench: Google Benchmark kernels of issue 6, each over N = 1e3 .. 1e6 (the full-step
-// scaling benchmarks BM_StepFd, BM_StepSph and BM_SphNeighbourBuild to 1e7), reporting items
+// fctlab_bench: Google Benchmark kernels of issue 6, each over N = 1e3 .. 1e6 (to 1e7: the
+// full-step scaling benchmarks BM_StepFd, BM_StepSph and BM_SphNeighbourBuild, and the FCT
+// kernels with their references BM_Stream and BM_Divide, so that every machine shows them with
+// arrays beyond its caches as well as inside them), reporting items
 // per second (one item = one value / cell / particle). BM_Stream (b = s a over N doubles) is
 // the bandwidth reference of the same run.
 //
@@ -70,7 +72,8 @@ using namespace fctlab;
 void sizes(benchmark::internal::Benchmark* b) {
   for (long n : {1000L, 10000L, 100000L, 1000000L}) b->Arg(n);
 }
-/// The scaling range of the study: 1e3 .. 1e7 (a 1e7-particle SPH state is 320 MB).
+/// The scaling range of the study: 1e3 .. 1e7 (a 1e7-particle SPH state is 320 MB; the FCT
+/// benchmarks' arrays at 1e7, 240-320 MB, exceed every cache).
 void sizes_to_1e7(benchmark::internal::Benchmark* b) {
   for (long n : {1000L, 10000L, 100000L, 1000000L, 10000000L}) b->Arg(n);
 }
@@ -113,7 +116,7 @@ void BM_Stream(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * state.range(0) * 16);  // read a, write b
   state.counters["bytes_per_item"] = 16;
 }
-BENCHMARK(BM_Stream)->Apply(sizes);
+BENCHMARK(BM_Stream)->Apply(sizes_to_1e7);
 
 // ---- BM_Divide: the division floor of Zalesak's limiter ---------------------------------
 // b = a / c over N doubles, in vectors of the width the FCT kernels use in this run
@@ -168,7 +171,7 @@ void BM_Divide(benchmark::State& state) {
   state.counters["bytes_per_item"] = 24;  // read a and c, write b
   state.counters["divisions_per_item"] = 1;
 }
-BENCHMARK(BM_Divide)->Apply(sizes);
+BENCHMARK(BM_Divide)->Apply(sizes_to_1e7);
 
 void fct_step(benchmark::State& state, limiters::FctLimiter limiter) {
   const auto v_old = random_field(state.range(0), 2);
@@ -197,9 +200,9 @@ void BM_FctStepWidened(benchmark::State& s) { fct_step(s, limiters::FctLimiter::
 // The whole FCT correction (eqs. 6-8, 10) with Zalesak's limiter, as the FD, FV and SPH
 // solvers call it (BM_ZalesakStep below times the limiter alone).
 void BM_FctStepZalesak(benchmark::State& s) { fct_step(s, limiters::FctLimiter::zalesak); }
-BENCHMARK(BM_FctStep)->Apply(sizes);
-BENCHMARK(BM_FctStepWidened)->Apply(sizes);
-BENCHMARK(BM_FctStepZalesak)->Apply(sizes);
+BENCHMARK(BM_FctStep)->Apply(sizes_to_1e7);
+BENCHMARK(BM_FctStepWidened)->Apply(sizes_to_1e7);
+BENCHMARK(BM_FctStepZalesak)->Apply(sizes_to_1e7);
 
 void BM_ZalesakStep(benchmark::State& state) {
   const long n = state.range(0);
@@ -222,7 +225,7 @@ void BM_ZalesakStep(benchmark::State& state) {
   state.counters["bytes_per_item"] = 32;
   state.counters["copy_bytes_per_item"] = 16;
 }
-BENCHMARK(BM_ZalesakStep)->Apply(sizes);
+BENCHMARK(BM_ZalesakStep)->Apply(sizes_to_1e7);
 
 void rhs(benchmark::State& state, const std::string& disc) {  // items = cells / particles
   Simulation sim = bar(state.range(0), disc);

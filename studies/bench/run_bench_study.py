@@ -46,6 +46,38 @@ def run(bench, args, out_json):
         return json.load(f)
 
 
+# The two targets that are ratios of two benchmarks, measured again in alternation (see
+# paired()): on a shared machine whose speed moves between phases (up to 2x on the Zen 1 of
+# 2026-12-17), the main run's back-to-back repetitions of one benchmark and then the other
+# can land in different phases, and their ratio with them.
+PAIRS = {"sph_over_fd": ("BM_FdRhs", "BM_SphRhs"),
+         "arkode_over_builtin": ("BM_StepBuiltinSsprk3", "BM_StepSundialsSsprk3")}
+PAIR_SIZES = (1000, 10000, 100000, 1000000)
+
+
+def paired(bench, rounds, min_time):
+    """{pair: {N: {benchmark: [ns per iteration, one per round]}}}: each round runs the two
+    benchmarks of a pair at one N in separate processes, one right after the other, the
+    first of them alternating between rounds."""
+    out = {}
+    for pair, (a, b) in PAIRS.items():
+        print(f"paired: {a} / {b}, {rounds} alternating rounds per N", flush=True)
+        for n in PAIR_SIZES:
+            times = {a: [], b: []}
+            for r in range(rounds):
+                for k in ((a, b) if r % 2 == 0 else (b, a)):
+                    res = subprocess.run([bench, f"--benchmark_filter=^{k}/{n}$",
+                                          f"--benchmark_min_time={min_time}",
+                                          "--benchmark_format=json"],
+                                         capture_output=True, text=True, check=True)
+                    for x in json.loads(res.stdout)["benchmarks"]:
+                        if x.get("run_type") == "iteration":
+                            scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[x["time_unit"]]
+                            times[k].append(x["real_time"] * scale)
+            out.setdefault(pair, {})[str(n)] = times
+    return out
+
+
 def collect(doc):
     """{(kernel, N): {"min": ns/iter, "median": ns/iter, "counters": {...}}} from iteration runs."""
     scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
@@ -124,6 +156,8 @@ def main():
     ap.add_argument("--repetitions", type=int, default=5)
     ap.add_argument("--min-time", type=float, default=0.2, help="seconds per repetition")
     ap.add_argument("--quick", action="store_true", help="1 repetition, 0.05 s (a smoke run)")
+    ap.add_argument("--pair-rounds", type=int, default=6,
+                    help="alternating rounds of the ratio targets' benchmark pairs (0: none)")
     ap.add_argument("--out", default=HERE, help="where RESULTS.md and figures/ go")
     ap.add_argument("--json", help="reuse a fctlab_bench JSON file instead of running")
     ap.add_argument("--before", help="a JSON file of an earlier build's run (e.g. the "
@@ -145,9 +179,12 @@ def main():
             # The machine is saved with the numbers, so that tables made again from this file
             # (--json) on another machine still name the one that ran them.
             doc["machine"] = machine(doc["context"])
+            rounds = 2 if a.quick else a.pair_rounds
+            doc["paired"] = paired(a.bench, rounds, 0.05 if a.quick else 0.1) if rounds else {}
             with open(os.path.join(a.out, "bench_last.json"), "w") as f:
                 json.dump({"benchmarks": doc["benchmarks"] + mem_doc["benchmarks"],
-                           "context": doc["context"], "machine": doc["machine"]}, f, indent=1)
+                           "context": doc["context"], "machine": doc["machine"],
+                           "paired": doc["paired"]}, f, indent=1)
     runs = collect(doc)
     runs.update(collect(mem_doc))
     mach = doc.get("machine") or machine(doc.get("context", {}))
@@ -318,25 +355,57 @@ def main():
 
     # --- targets
     w("## Targets of issue 6\n")
+    if doc.get("paired"):
+        rounds = max(len(v) for p in doc["paired"].values() for d in p.values()
+                     for v in d.values())
+        w("The two ratio targets are judged on their benchmark pairs measured again after the "
+          f"main run in {rounds} alternating rounds per N (each benchmark in its own process, "
+          ">= 0.1 s, the first of the pair alternating; the minimum of each), since the "
+          "main run's repetitions of two benchmarks can fall in different phases of the "
+          "shared machine.\n")
     w("| target | measured | met |")
     w("|---|---|---|")
     for k in ("BM_FctStep", "BM_FctStepWidened", "BM_FctStepZalesak", "BM_ZalesakStep"):
         xs = [fct_ratio[(k, n)] for n in sizes if (k, n) in fct_ratio]
         worst = max(xs) if xs else float("nan")
         best = min(xs) if xs else float("nan")
+        ns_k = [n for n in sizes if (k, n) in fct_ratio]
+        span = f"over N = {ns_k[0]:.0e} .. {ns_k[-1]:.0e}" if ns_k else ""
+        largest = (f"; {fct_ratio[(k, ns_k[-1])]:.1f}x at N = {ns_k[-1]:.0e}, arrays beyond the "
+                   "caches" if ns_k and ns_k[-1] >= 10000000 else "")
         w(f"| {k[3:]} within {FCT_STREAM_FACTOR:g}x the streaming time of its arrays | "
-          f"{best:.1f}x .. {worst:.1f}x over N = 1e3 .. 1e6 | {'yes' if worst <= FCT_STREAM_FACTOR else 'no'} |")
+          f"{best:.1f}x .. {worst:.1f}x {span}{largest} | "
+          f"{'yes' if worst <= FCT_STREAM_FACTOR else 'no'} |")
+    # The ratio targets: from the alternating rounds (paired) where the run has them, the
+    # verdict on them; the main run's ratio beside it.
+    pr = doc.get("paired") or {}
+
+    def pair_min(pair, kernel, n):
+        v = pr.get(pair, {}).get(str(n), {}).get(kernel)
+        return min(v) if v else None
+
     ratios = [per_item("BM_SphRhs", n) / per_item("BM_FdRhs", n) for n in sizes
               if per_item("BM_SphRhs", n) and per_item("BM_FdRhs", n)]
+    pratios = [pair_min("sph_over_fd", "BM_SphRhs", n) / pair_min("sph_over_fd", "BM_FdRhs", n)
+               for n in PAIR_SIZES if pair_min("sph_over_fd", "BM_FdRhs", n)]
+    judged = pratios or ratios
     w(f"| SPH rhs within {SPH_OVER_FD:g}x the FD rhs per point (h = 1.2 dx) | "
-      f"{min(ratios):.1f}x .. {max(ratios):.1f}x | {'yes' if max(ratios) <= SPH_OVER_FD else 'no'} |")
+      + (f"{min(pratios):.1f}x .. {max(pratios):.1f}x in alternating rounds; main run "
+         if pratios else "")
+      + f"{min(ratios):.1f}x .. {max(ratios):.1f}x | "
+      f"{'yes' if max(judged) <= SPH_OVER_FD else 'no'} |")
     for n in sizes:
         b, s = t("BM_StepBuiltinSsprk3", n), t("BM_StepSundialsSsprk3", n)
         if b and s:
+            pb = pair_min("arkode_over_builtin", "BM_StepBuiltinSsprk3", n)
+            ps = pair_min("arkode_over_builtin", "BM_StepSundialsSsprk3", n)
+            ratio = ps / pb if pb and ps else s / b
             mark = " (the target's N)" if n == 100000 else ""
-            ok = ("yes" if s / b <= ARKODE_OVER_BUILTIN else "no") if n == 100000 else ""
+            ok = ("yes" if ratio <= ARKODE_OVER_BUILTIN else "no") if n == 100000 else ""
+            alt = (f"{(ps / pb - 1) * 100:+.0f} % in alternating rounds ({ps / n:.2f} vs "
+                   f"{pb / n:.2f} ns/point); main run " if pb and ps else "")
             w(f"| ARKODE ssprk3 step within 15 % of built-in, N = {n:.0e}{mark} | "
-              f"{(s / b - 1) * 100:+.0f} % ({s / n:.2f} vs {b / n:.2f} ns/point) | {ok} |")
+              f"{alt}{(s / b - 1) * 100:+.0f} % ({s / n:.2f} vs {b / n:.2f} ns/point) | {ok} |")
     for n in sizes:
         b, e = t("BM_StepBuiltinSsprk3", n), t("BM_StepSundialsSsprk3EagerCopies", n)
         if b and e:
@@ -357,7 +426,7 @@ def main():
     w("## How to rerun\n")
     w("```sh")
     w("cmake -S . -B build -DCMAKE_BUILD_TYPE=Release && cmake --build build -j 2")
-    w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench   # about 5 min")
+    w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench   # 5-9 min")
     w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench --quick  # smoke")
     w("# tables again from saved runs, with the before/after table (bench_before.json: the")
     w("# committed code cce18e4 before these changes, built and run the same way, on the")
