@@ -12,3 +12,7 @@ foreach(src ${FCTLAB_TEST_SOURCES})
   add_dependencies(${name} fctlab)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The benchmark study script runs fctlab_bench (tests/test_bench_study.cpp).
+target_compile_definitions(test_bench_study PRIVATE FCTLAB_BENCH="$<TARGET_FILE:fctlab_bench>")
+add_dependencies(test_bench_study fctlab_bench)
