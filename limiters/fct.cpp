@@ -462,19 +462,18 @@ template <int kW, int kS>
 template <int kW>
 inline constexpr bool kRotateShifts = kW == 4;
 
-/// shift<kW, kS>(a, b) along a sequence of vectors x_0, x_1, ...: after start(x_0), next(x_j)
-/// returns shift<kW, kS>(x_{j-1}, x_j) (kS > 0: lanes of the entries before x_j's), and x_j
-/// becomes the one before; in the rotate-and-join form each x is rotated once.
+/// shift<kW, kS>(a, b) along a sequence of vectors x_0, x_1, ...: constructed from x_0,
+/// next(x_j) returns shift<kW, kS>(x_{j-1}, x_j) (kS > 0: lanes of the entries before x_j's),
+/// and x_j becomes the one before; in the rotate-and-join form each x is rotated once.
 template <int kW, int kS>
 struct Shifted {
   using V = typename Vec<kW>::d;
   V held;  // x_{j-1}, or rot(x_{j-1}) in the rotate-and-join form
-  explicit Shifted(V first) { start(first); }
-  [[gnu::always_inline]] void start(V x) {
+  explicit Shifted(V first) {
     if constexpr (kRotateShifts<kW>) {
-      held = rot<kW, kS>(x);
+      held = rot<kW, kS>(first);
     } else {
-      held = x;
+      held = first;
     }
   }
   [[gnu::always_inline]] V next(V x) {
@@ -577,8 +576,11 @@ struct SlidingDeltas {
   Shifted<kW, 2> s2;
   Shifted<kW, -2> sm2;
   SlidingDeltas(const double* vbar, std::ptrdiff_t k)
-      : vb(vbar), cur(delta(k)), s1(delta(k - kW)), sm1(cur), s2(delta(k - kW)), sm2(cur) {}
-  V delta(std::ptrdiff_t j) const { return vload<V>(vb + j + 1) - vload<V>(vb + j); }
+      : SlidingDeltas(vbar, delta_of(vbar, k - kW), delta_of(vbar, k)) {}
+  static V delta_of(const double* vbar, std::ptrdiff_t j) {
+    return vload<V>(vbar + j + 1) - vload<V>(vbar + j);
+  }
+  V delta(std::ptrdiff_t j) const { return delta_of(vb, j); }
   void load_next(std::ptrdiff_t k) {
     next = delta(k + kW);
     if constexpr (kReload) {
@@ -610,6 +612,11 @@ struct SlidingDeltas {
     if constexpr (kS == 2) return at2;
     if constexpr (kS == -2) return atm2;
   }
+
+ private:
+  // prev: the Deltas of the interfaces [k-kW, k), c: those of [k, k+kW).
+  SlidingDeltas(const double* vbar, V prev, V c)
+      : vb(vbar), cur(c), s1(prev), sm1(c), s2(prev), sm2(c) {}
 };
 
 /// Loops B and C fused on entries [k0, k0 + kW m) within [k0, k1): `limit(k)` gives F^c of
@@ -1118,8 +1125,9 @@ bool isa_supported(Isa isa) {
 /// copy, N = 1e3 / 1e5: BM_FctStep 4.50 / 4.90 -> 3.61 / 4.10, widened 5.51 / 6.18 -> 4.97 /
 /// 6.02, FctStepZalesak (loop A only) unchanged. Elsewhere the shifts stay: on the AVX-512
 /// machine of 2026-12-16 forming each Delta and flux once by shifts was 12 % faster with AVX2
-/// (Boris-Book 0.97 -> 0.85 ns per entry at N = 1e4, the streaming kernel's block comment), and on cores with 256-bit pipes the
-/// extra subtractions and multiplications compete with the limiter's arithmetic.
+/// (Boris-Book 0.97 -> 0.85 ns per entry at N = 1e4, the streaming kernel's block comment),
+/// and on cores with 256-bit pipes the extra subtractions and multiplications compete with
+/// the limiter's arithmetic.
 bool prefers_reloads() {
 #ifdef FCTLAB_FCT_X86
   return __builtin_cpu_is("znver1");

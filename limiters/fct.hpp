@@ -220,9 +220,9 @@ void apply_pair_fluxes(std::span<const Pair> pairs, std::span<const double> flux
 
 /// The instruction set the streaming kernels (Boris-Book family on a closed chain, Zalesak on a
 /// chain) run with: "baseline" (x86-64 SSE2, or the plain build elsewhere), "avx2",
-/// "avx2_reload" (AVX2 with neighbouring values reloaded instead of lane-shifted: the default
-/// on Zen 1, where it is faster) or "avx512", by default the widest the CPU has. Every variant gives the same bits (no fused
-/// multiply-adds, fct.cpp); the choice only changes speed. fct_kernel_isas() lists those the
+/// "avx2_reload" (AVX2 with neighbouring values reloaded instead of lane-shifted) or "avx512";
+/// by default the widest the CPU has, with AVX2 in the form faster on it (avx2_reload on Zen 1,
+/// avx2 elsewhere). Every variant gives the same bits (no fused multiply-adds, fct.cpp); the choice only changes speed. fct_kernel_isas() lists those the
 /// CPU supports; set_fct_kernel_isa() (for tests and benchmarks; not thread-safe against
 /// running kernels) throws std::invalid_argument for an unknown or unsupported name.
 std::string fct_kernel_isa();

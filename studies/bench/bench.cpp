@@ -399,8 +399,9 @@ BENCHMARK(BM_MemoryFv)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecon
 }  // namespace
 
 // Google Benchmark's main, plus --fct_isa=baseline|avx2|avx2_reload|avx512 to time one
-// instruction-set variant of the FCT kernels (default: the widest the CPU has; all give the same bits), and
-// the variant used in the JSON context (fct_kernel_isa), which the study reports.
+// instruction-set variant of the FCT kernels (default: fct_kernel_isa's, fct.hpp; all give
+// the same bits), and the variant used in the JSON context (fct_kernel_isa), which the study
+// reports.
 int main(int argc, char** argv) {
   std::vector<char*> args;
   const std::string flag = "--fct_isa=";

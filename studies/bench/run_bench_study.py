@@ -37,6 +37,9 @@ ARKODE_OVER_BUILTIN = 1.15   # ARKODE step within 15 % of the built-in step at N
 SCALING_FLATNESS = 2.0       # cost per point per step 1e3 .. 1e7: max / min below this ("flat")
 
 
+TIME_UNIT_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}  # Google Benchmark's time_unit
+
+
 def run(bench, args, out_json):
     cmd = [bench, "--benchmark_format=json", "--benchmark_out_format=json",
            f"--benchmark_out={out_json}"] + args
@@ -72,15 +75,13 @@ def paired(bench, rounds, min_time):
                                          capture_output=True, text=True, check=True)
                     for x in json.loads(res.stdout)["benchmarks"]:
                         if x.get("run_type") == "iteration":
-                            scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[x["time_unit"]]
-                            times[k].append(x["real_time"] * scale)
+                            times[k].append(x["real_time"] * TIME_UNIT_NS[x["time_unit"]])
             out.setdefault(pair, {})[str(n)] = times
     return out
 
 
 def collect(doc):
     """{(kernel, N): {"min": ns/iter, "median": ns/iter, "counters": {...}}} from iteration runs."""
-    scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
     runs = {}
     for b in doc["benchmarks"]:
         if b.get("run_type") != "iteration":
@@ -90,7 +91,7 @@ def collect(doc):
         if not m:
             continue
         key = (m.group(1), int(m.group(2)))
-        t = b["real_time"] * scale[b["time_unit"]]
+        t = b["real_time"] * TIME_UNIT_NS[b["time_unit"]]
         r = runs.setdefault(key, {"times": [], "counters": {}})
         r["times"].append(t)
         for c in ("bytes_per_item", "copy_bytes_per_item", "bytes_per_point", "pairs_per_item"):
@@ -206,7 +207,8 @@ def main():
     w("## Machine\n")
     c = mach["caches"]
     w(f"- CPU: {mach['model']} (family {mach.get('family', '?')}, model "
-      f"{mach.get('model_number', '?')}), {mach['cpus']} CPUs ({mach['threads_per_core']} "
+      f"{mach.get('model_number', '?')}, AVX-512 "
+      f"{ {True: 'yes', False: 'no'}.get(mach.get('avx512'), '?') }), {mach['cpus']} CPUs ({mach['threads_per_core']} "
       f"thread per core), {mach['mhz']} MHz nominal")
     w(f"- caches (getconf): L1d {kib(c.get('LEVEL1_DCACHE_SIZE', 0))}, "
       f"L2 {kib(c.get('LEVEL2_CACHE_SIZE', 0))}, L3 {kib(c.get('LEVEL3_CACHE_SIZE', 0))} "
@@ -360,7 +362,7 @@ def main():
                      for v in d.values())
         w("The two ratio targets are judged on their benchmark pairs measured again after the "
           f"main run in {rounds} alternating rounds per N (each benchmark in its own process, "
-          ">= 0.1 s, the first of the pair alternating; the minimum of each), since the "
+          "the first of the pair alternating; the minimum of each), since the "
           "main run's repetitions of two benchmarks can fall in different phases of the "
           "shared machine.\n")
     w("| target | measured | met |")
