@@ -21,8 +21,11 @@ GhostSet::GhostSet(Side side, Rule rule, const BodyParticles& body, int body_ind
   count_ = std::min(need, static_cast<int>(body.count));
   const auto n = static_cast<std::size_t>(count_);
   for (auto* a : {&x, &v, &sigma, &rho, &mass, &volume, &L, &depth}) a->assign(n, 0.0);
-  for (auto* a : {&r, &h, &dw}) a->assign(n * n, 0.0);
-  for (std::size_t k = 0; k < n * n; ++k) h[k] = body.h;  // one body: one smoothing length
+  for (auto* a : {&r, &h, &inv_h, &dw}) a->assign(n * n, 0.0);
+  for (std::size_t k = 0; k < n * n; ++k) {  // one body: one smoothing length
+    h[k] = body.h;          // m
+    inv_h[k] = 1.0 / body.h;  // 1/m
+  }
   std::fill(L.begin(), L.end(), 1.0);
 }
 

@@ -55,8 +55,8 @@ class GhostSet {
   // and ghost k is depth[a] + depth[k]: exactly symmetric in (a, k), which makes the ghost
   // forces of the symmetric form cancel to round-off (free ends conserve momentum).
   std::vector<double> x, v, sigma, rho, mass, volume, L, depth;
-  // Scratch of the operator for the count x count (real, ghost) pairs.
-  std::vector<double> r, h, dw;
+  // Scratch of the operator for the count x count (real, ghost) pairs; inv_h = 1 / h.
+  std::vector<double> r, h, inv_h, dw;
 
  private:
   Side side_;

@@ -32,13 +32,17 @@ class Kernel {
   /// dW/dr at (r, h), 1/m^2 (<= 0).
   virtual double dW(double r, double h) const = 0;
   /// Batch form for the operator's inner loops (one virtual call per batch, not per pair):
-  /// out[p] = dW(r[p], h[p]).
-  virtual void dW_batch(std::span<const double> r, std::span<const double> h,
+  /// out[p] = dW(r[p], h) where inv_h[p] = 1 / h (1/m), bitwise. The operator keeps 1 / h_ij
+  /// per pair from its neighbour-list rebuild, so that the batch has no division: two
+  /// divisions per pair were a quarter of the SPH right-hand side on a Zen 1
+  /// (studies/bench/notes.md).
+  virtual void dW_batch(std::span<const double> r, std::span<const double> inv_h,
                         std::span<double> out) const = 0;
 };
 
-/// A kernel is defined by its dimensionless shape f(q) on 0 <= q < 2, f'(q), and its 1-D
-/// normalisation constant a (W = a f(q) / h). The batch loop is written once here and inlined
+/// A kernel is defined by its dimensionless shape f(q) on 0 <= q < 2, its 1-D normalisation
+/// constant a (W = a f(q) / h), and a f'(q) with the constant folded in (`adf`: one
+/// multiplication fewer per pair). The batch loop is written once here and inlined
 /// per kernel (CRTP), so the choice of kernel costs one virtual call per batch.
 template <class Shape>
 class ShapeKernel : public Kernel {
@@ -48,9 +52,11 @@ class ShapeKernel : public Kernel {
     const double q = r / h;
     return q < support ? Shape::norm * Shape::f(q) / h : 0.0;
   }
-  double dW(double r, double h) const override {
-    const double q = r / h;
-    return q < support ? Shape::norm * Shape::df(q) / (h * h) : 0.0;
+  double dW(double r, double h) const override { return dW_inv(r, 1.0 / h); }
+  /// dW/dr = a f'(q) / h^2 with q = r / h (1/m^2), from 1/h: q = r (1/h), a f'(q) (1/h)^2.
+  static double dW_inv(double r, double inv_h) {
+    const double q = r * inv_h;
+    return q < support ? Shape::adf(q) * (inv_h * inv_h) : 0.0;
   }
   /// The same numbers as dW, without control flow in the loop: every value is computed and
   /// the result selected (Shape::df_select evaluates both pieces of a piecewise shape), so the
@@ -60,36 +66,36 @@ class ShapeKernel : public Kernel {
   /// floating-point exception); it changes no value: no reassociation, no contraction.
   /// Compiled for the x86-64 baseline and for AVX2 (4-wide divisions; no FMA, so the same
   /// rounding, as in limiters/fct.cpp), chosen at run time.
-  void dW_batch(std::span<const double> r, std::span<const double> h,
+  void dW_batch(std::span<const double> r, std::span<const double> inv_h,
                 std::span<double> out) const override {
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
     static const bool avx2 = __builtin_cpu_supports("avx2");
     if (avx2) {
-      batch_avx2(r.data(), h.data(), out.data(), out.size());
+      batch_avx2(r.data(), inv_h.data(), out.data(), out.size());
       return;
     }
 #endif
-    batch_base(r.data(), h.data(), out.data(), out.size());
+    batch_base(r.data(), inv_h.data(), out.data(), out.size());
   }
 
  private:
   [[gnu::always_inline, gnu::optimize("no-trapping-math")]] static inline void batch_loop(
-      const double* __restrict rp, const double* __restrict hp, double* __restrict op,
+      const double* __restrict rp, const double* __restrict ip, double* __restrict op,
       std::size_t n) {
-    for (std::size_t p = 0; p < n; ++p) {
-      const double q = rp[p] / hp[p];
-      const double d = Shape::norm * Shape::df_select(q) / (hp[p] * hp[p]);
+    for (std::size_t p = 0; p < n; ++p) {  // dW_inv without control flow
+      const double q = rp[p] * ip[p];
+      const double d = Shape::adf_select(q) * (ip[p] * ip[p]);
       op[p] = q < support ? d : 0.0;
     }
   }
-  [[gnu::optimize("no-trapping-math")]] static void batch_base(const double* rp, const double* hp,
+  [[gnu::optimize("no-trapping-math")]] static void batch_base(const double* rp, const double* ip,
                                                                double* op, std::size_t n) {
-    batch_loop(rp, hp, op, n);
+    batch_loop(rp, ip, op, n);
   }
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
   [[gnu::target("avx2"), gnu::optimize("no-trapping-math")]] static void batch_avx2(
-      const double* rp, const double* hp, double* op, std::size_t n) {
-    batch_loop(rp, hp, op, n);
+      const double* rp, const double* ip, double* op, std::size_t n) {
+    batch_loop(rp, ip, op, n);
   }
 #endif
 };
@@ -104,16 +110,17 @@ struct CubicSplineShape {
     const double s = 2.0 - q;
     return 0.25 * s * s * s;
   }
-  static double df(double q) {
-    if (q < 1.0) return -3.0 * q + 2.25 * q * q;
+  /// a f'(q) = 2/3 (-3 q + 9/4 q^2) = q (3/2 q - 2) (q < 1), 2/3 (-3/4) (2 - q)^2 (q >= 1).
+  static double adf(double q) {
+    if (q < 1.0) return q * (1.5 * q - 2.0);
     const double s = 2.0 - q;
-    return -0.75 * s * s;
+    return -0.5 * (s * s);
   }
-  /// df with both pieces computed, then selected (bitwise df; for dW_batch).
-  [[gnu::optimize("no-trapping-math")]] static double df_select(double q) {
-    const double inner = -3.0 * q + 2.25 * q * q;
+  /// adf with both pieces computed, then selected (bitwise adf; for dW_batch).
+  [[gnu::optimize("no-trapping-math")]] static double adf_select(double q) {
+    const double inner = q * (1.5 * q - 2.0);
     const double s = 2.0 - q;
-    const double outer = -0.75 * s * s;
+    const double outer = -0.5 * (s * s);
     return q < 1.0 ? inner : outer;
   }
 };
@@ -127,14 +134,12 @@ struct WendlandC2Shape {
     const double s = 1.0 - 0.5 * q;
     return s * s * s * (1.0 + 1.5 * q);
   }
-  static double df(double q) {
+  /// a f'(q) = 5/8 (-3 q) (1 - q/2)^2.
+  static double adf(double q) {
     const double s = 1.0 - 0.5 * q;
-    return -3.0 * q * s * s;
+    return -1.875 * q * (s * s);
   }
-  [[gnu::optimize("no-trapping-math")]] static double df_select(double q) {
-    const double s = 1.0 - 0.5 * q;  // df, no pieces
-    return -3.0 * q * s * s;
-  }
+  [[gnu::optimize("no-trapping-math")]] static double adf_select(double q) { return adf(q); }
 };
 
 using CubicSpline = ShapeKernel<CubicSplineShape>;

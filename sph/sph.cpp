@@ -117,7 +117,7 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
   list_.init(n_, reach, 2 * n_ * per_particle);
   list_.build(p_.X);
   active_.reserve(2 * n_ * per_particle);
-  for (auto* a : {&active_h_, &pair_r_, &pair_dw_}) a->resize(2 * n_ * per_particle);
+  for (auto* a : {&active_h_, &active_inv_h_, &pair_r_, &pair_dw_}) a->resize(2 * n_ * per_particle);
 
   // Ghost sets: outer ends always (free, fixed or velocity-driven); both faces of every
   // separable interface (active while it is open). Bonded interfaces need none.
@@ -198,10 +198,11 @@ void SphDiscretisation::rebuild_active() {
     if (on) active_.push_back(q);
   }
   if (active_h_.size() < active_.size()) {  // only after an unusual rebuild
-    for (auto* a : {&active_h_, &pair_r_, &pair_dw_}) a->resize(active_.size());
+    for (auto* a : {&active_h_, &active_inv_h_, &pair_r_, &pair_dw_}) a->resize(active_.size());
   }
   for (std::size_t k = 0; k < active_.size(); ++k) {
-    active_h_[k] = 0.5 * (p_.h[active_[k].i] + p_.h[active_[k].j]);
+    active_h_[k] = 0.5 * (p_.h[active_[k].i] + p_.h[active_[k].j]);  // m
+    active_inv_h_[k] = 1.0 / active_h_[k];                             // 1/m, for dW_batch
   }
   // Offsets of each particle's pairs (the pair loops of evaluate() run particle by particle).
   std::fill(active_start_.begin(), active_start_.end(), 0u);
@@ -230,9 +231,10 @@ void SphDiscretisation::rebuild_active() {
     }
   }
   // Uniform runs: particles i whose pairs are exactly (i - B, i) .. (i - 1, i), (i, i + 1) ..
-  // (i, i + B), and whose B predecessors have B pairs each (so that the pair (i - d, i) is at
-  // active_start_[i] - (B - 1) d - 1): the interior of a body, all of it but the last B
-  // particles before a face. There the gathered pair sums have a fixed shape and vectorise
+  // (i, i + B), whose B predecessors have B pairs each (so that the pair (i - d, i) is at
+  // active_start_[i] - (B - 1) d - 1), and whose list window ends at i + B + 1 < n (the
+  // particle the staleness test looks at, at a fixed offset): the interior of a body, all of
+  // it but the last B + 1 particles before a face. There the gathered pair sums have a fixed shape and vectorise
   // (pair_sums_uniform). Only runs of kMinRun particles or more, of band widths 1 .. 4 (h up
   // to 2 dx), within the capacity reserved at construction (no allocation; a run not listed
   // takes the general loop, which gives the same numbers).
@@ -247,9 +249,10 @@ void SphDiscretisation::rebuild_active() {
                                static_cast<std::uint32_t>(run_width)});
     }
   };
+  const std::span<const std::uint32_t> ends = list_.window_ends();
   for (std::size_t i = 0; i < n_; ++i) {
     const std::size_t b = active_start_[i + 1] - active_start_[i];
-    bool uniform = b > 0 && i - in_first_[i] == b;
+    bool uniform = b > 0 && i - in_first_[i] == b && ends[i] == i + b + 1 && i + b + 1 < n_;
     for (std::size_t d = 1; uniform && d <= b; ++d) {
       uniform = active_start_[i - d + 1] - active_start_[i - d] == b;
     }
@@ -336,50 +339,49 @@ int geometry_general(std::size_t i0, std::size_t i1, std::size_t n, const double
   (void)n, (void)ends, (void)radius;
   return stale;
 }
-/// The same on a uniform run of band width B (pair (i, i + d) at s0 + B (i - i0) + d - 1): a
-/// loop without inner control flow, which vectorises (AVX2: 4 gathered x[ends[i]]).
+/// The same on a uniform run of band width B (pair (i, i + d) at s0 + B (i - i0) + d - 1),
+/// where the first particle past i's window is i + B + 1 < n (rebuild_active makes it part of
+/// the definition of a run): a loop with fixed offsets and no inner control flow, which
+/// vectorises. (With the window ends read from the list, AVX2 code emulated a gather of
+/// x[ends[i]] with scalar loads and lane-crossing permutes: a quarter of the SPH right-hand
+/// side at N = 1e3 on a Zen 1, perf.)
 template <std::size_t B, bool kCheck>
-[[gnu::always_inline]] inline int geometry_uniform_body(
-    std::size_t i0, std::size_t i1, std::size_t s0, std::size_t n, const double* __restrict x,
-    const std::uint32_t* __restrict ends, double radius, double* __restrict gx,
-    double* __restrict r) {
+[[gnu::always_inline]] inline int geometry_uniform_body(std::size_t i0, std::size_t i1,
+                                                        std::size_t s0,
+                                                        const double* __restrict x,
+                                                        double radius, double* __restrict gx,
+                                                        double* __restrict r) {
   int stale = 0;
   for (std::size_t i = i0; i < i1; ++i) {
     const std::size_t S = s0 + B * (i - i0);
-    if constexpr (kCheck) {
-      const std::size_t e = ends[i];
-      stale |= static_cast<int>(e < n) & static_cast<int>(x[e < n ? e : n - 1] - x[i] < radius);
-    }
+    if constexpr (kCheck) stale |= static_cast<int>(x[i + B + 1] - x[i] < radius);
     gx[i] = x[i];
 #pragma GCC unroll 4
     for (std::size_t d = 1; d <= B; ++d) r[S + d - 1] = x[i + d] - x[i];
   }
-  (void)n, (void)ends, (void)radius;
+  (void)radius;
   return stale;
 }
 template <std::size_t B, bool kCheck>
-int geometry_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, std::size_t n,
-                          const double* x, const std::uint32_t* ends, double radius, double* gx,
-                          double* r) {
-  return geometry_uniform_body<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+int geometry_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, const double* x,
+                          double radius, double* gx, double* r) {
+  return geometry_uniform_body<B, kCheck>(i0, i1, s0, x, radius, gx, r);
 }
 #ifdef FCTLAB_SPH_X86
 template <std::size_t B, bool kCheck>
 [[gnu::target("avx2")]] int geometry_uniform_avx2(std::size_t i0, std::size_t i1,
-                                                  std::size_t s0, std::size_t n,
-                                                  const double* x, const std::uint32_t* ends,
+                                                  std::size_t s0, const double* x,
                                                   double radius, double* gx, double* r) {
-  return geometry_uniform_body<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+  return geometry_uniform_body<B, kCheck>(i0, i1, s0, x, radius, gx, r);
 }
 #endif
 template <std::size_t B, bool kCheck>
-int geometry_uniform(std::size_t i0, std::size_t i1, std::size_t s0, std::size_t n,
-                     const double* x, const std::uint32_t* ends, double radius, double* gx,
-                     double* r) {
+int geometry_uniform(std::size_t i0, std::size_t i1, std::size_t s0, const double* x,
+                     double radius, double* gx, double* r) {
 #ifdef FCTLAB_SPH_X86
-  if (use_avx2()) return geometry_uniform_avx2<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+  if (use_avx2()) return geometry_uniform_avx2<B, kCheck>(i0, i1, s0, x, radius, gx, r);
 #endif
-  return geometry_uniform_base<B, kCheck>(i0, i1, s0, n, x, ends, radius, gx, r);
+  return geometry_uniform_base<B, kCheck>(i0, i1, s0, x, radius, gx, r);
 }
 
 /// V_i = m_i / rho_i (m).
@@ -631,16 +633,19 @@ template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDri
     double* __restrict dr) {
   for (std::size_t i = 0; i < n; ++i) {
     const double Li = kCorrected ? L[i] : 1.0;
+    // 1 / rho_i (m^3/kg), one division for both uses (two were an eighth of the right-hand
+    // side at N = 1e3 on a Zen 1, perf).
+    const double inv_rho = (kKick && !kSymmetric) || kDrift ? 1.0 / rh[i] : 0.0;
     if constexpr (kKick) {
-      double acc = kSymmetric ? gr[i] : Li * gr[i] / rh[i];  // m/s^2
+      double acc = kSymmetric ? gr[i] : Li * gr[i] * inv_rho;  // m/s^2
       if constexpr (kViscous) acc += av[i];
       dv[i] = acc;
     }
     if constexpr (kDrift) {
-      const double dvdx = Li * gv[i];        // 1/s
-      dx[i] = vp[i];                         // m/s
-      ds[i] = M[i] * (r0[i] / rh[i]) * dvdx;  // Pa/s
-      dr[i] = -rh[i] * dvdx;                 // kg/(m^3 s)
+      const double dvdx = Li * gv[i];            // 1/s
+      dx[i] = vp[i];                             // m/s
+      ds[i] = M[i] * (r0[i] * inv_rho) * dvdx;   // Pa/s
+      dr[i] = -rh[i] * dvdx;                     // kg/(m^3 s)
     }
   }
   (void)gr, (void)gv, (void)av, (void)L, (void)vp, (void)M, (void)r0;
@@ -691,7 +696,7 @@ void SphDiscretisation::update_geometry(std::span<const double> x) {
       stale |= geometry_general<kCheck>(i, run.begin, n, xp, ends, radius, start, gx, r);
       const std::size_t s0 = start[run.begin];
       const auto uniform = [&]<std::size_t B>() {
-        return geometry_uniform<B, kCheck>(run.begin, run.end, s0, n, xp, ends, radius, gx, r);
+        return geometry_uniform<B, kCheck>(run.begin, run.end, s0, xp, radius, gx, r);
       };
       switch (run.width) {
         case 1:
@@ -718,7 +723,7 @@ void SphDiscretisation::update_geometry(std::span<const double> x) {
     pass.template operator()<false>();
   }
   const std::size_t np = active_.size();
-  kernel_->dW_batch(std::span(pair_r_).first(np), std::span(active_h_).first(np),
+  kernel_->dW_batch(std::span(pair_r_).first(np), std::span(active_inv_h_).first(np),
                     std::span(pair_dw_).first(np));
   geometry_valid_ = true;
 }
@@ -755,7 +760,7 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
         g->r[static_cast<std::size_t>(a * c + k)] = da + g->depth[static_cast<std::size_t>(k)];
       }
     }
-    kernel_->dW_batch(g->r, g->h, g->dw);
+    kernel_->dW_batch(g->r, g->inv_h, g->dw);
   }
   // The pair loops gather particle by particle over the bands of rebuild_active (pair_sums).
   const std::uint32_t* __restrict start = active_start_.data();

@@ -158,7 +158,7 @@ class SphDiscretisation final : public Discretisation {
   /// predecessors of the same band (rebuild_active): the pair sums' vectorised loop.
   std::vector<UniformRun> uniform_runs_;
   bool uniform_runs_on_ = true;  ///< set_uniform_runs
-  std::vector<double> active_h_, pair_r_, pair_dw_;
+  std::vector<double> active_h_, active_inv_h_, pair_r_, pair_dw_;
   std::vector<GhostSet> ghosts_;
   std::vector<GhostSet*> active_ghosts_;
   Contact contact_;

@@ -300,6 +300,34 @@ TEST(Sph, UniformRunLoopsGiveTheBitsOfTheGeneralLoop) {
   }
 }
 
+TEST(Sph, InteriorStalenessTestOfUniformRunsMatchesTheList) {
+  // On uniform runs the staleness test of the neighbour list looks at particle i + B + 1 (a
+  // fixed offset: rebuild_active makes the window's end part of a run's definition), the
+  // general loop at the list's window end. A particle in the middle of a body brought just
+  // inside, then just outside, the support radius 2h of particle k (h = 1.2 dx, B = 2) must
+  // rebuild the list, then not, and give the bits of the general loop either way.
+  for (const double gap : {2.38, 2.42}) {  // x_{k+3} - x_k in units of dx
+    SCOPED_TRACE(gap);
+    auto fast = build({"method.sph.h_over_dx=1.2"});
+    auto general = build({"method.sph.h_over_dx=1.2"});
+    general->sph->set_uniform_runs(false);
+    ASSERT_GT(fast->sph->uniform_run_count(), 0u);
+    std::vector<double> y(fast->d->size());
+    fast->d->initial_state(y);
+    const std::size_t n = fast->d->fields().front().size, k = 3 * n / 4;
+    const double dx = y[k + 1] - y[k];
+    y[k + 3] = y[k] + gap * dx;
+    const long f0 = fast->sph->neighbours().builds(), g0 = general->sph->neighbours().builds();
+    std::vector<double> f1(y.size()), f2(y.size());
+    fast->d->rhs(0.0, y, f1);
+    general->d->rhs(0.0, y, f2);
+    const long rebuilds = gap < 2.4 ? 1 : 0;
+    EXPECT_EQ(fast->sph->neighbours().builds() - f0, rebuilds);
+    EXPECT_EQ(general->sph->neighbours().builds() - g0, rebuilds);
+    EXPECT_EQ(std::memcmp(f1.data(), f2.data(), f1.size() * sizeof(double)), 0);
+  }
+}
+
 TEST(Sph, UniformMotionIsAnEquilibrium) {
   // One body translating with free ends: every rate but dx/dt = v is zero, to round-off, in
   // both forms and with the correction (the free-surface ghosts copy the velocity).

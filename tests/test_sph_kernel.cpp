@@ -85,12 +85,13 @@ TEST_P(EveryKernel, CompactSupportOfRadiusTwoH) {
 
 TEST_P(EveryKernel, BatchEqualsScalar) {
   const auto k = make_kernel(GetParam());
-  std::vector<double> r, h, out(50);
+  std::vector<double> r, h, inv_h, out(50);
   for (int i = 0; i < 50; ++i) {
     r.push_back(i * 1e-5);
     h.push_back(1e-4 * (1 + 0.01 * i));
+    inv_h.push_back(1.0 / h.back());
   }
-  k->dW_batch(r, h, out);
+  k->dW_batch(r, inv_h, out);  // takes 1 / h
   for (int i = 0; i < 50; ++i) EXPECT_EQ(out[i], k->dW(r[i], h[i]));
 }
 
