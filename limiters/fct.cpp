@@ -1088,13 +1088,17 @@ template <int kW, bool kUnit, FctLimiter kLimiter, bool kReload = false>
 // for AVX2 with the former six-array block; with the three-loop block 1.0 (AVX2) and 0.8-0.9
 // (AVX-512); the fused vector form: see the block comment of the streaming kernel, and
 // studies/bench/RESULTS.md for the current figures.
-enum class Isa { baseline, avx2, avx2_reload, avx512 };
+// zen1 is not an instruction set of its own but a choice per kernel among the others: the
+// Boris-Book family (both of its limiters) in the baseline form, Zalesak's limiter (the
+// streaming kernel with it, and the chain kernel) in AVX2 (see default_isa).
+enum class Isa { baseline, avx2, avx2_reload, zen1, avx512 };
 /// The variants, narrowest first, with their names (fct_kernel_isa, fct_kernel_isas,
 /// set_fct_kernel_isa).
 constexpr std::pair<Isa, const char*> kIsas[] = {
     {Isa::baseline, "baseline"},
     {Isa::avx2, "avx2"},
     {Isa::avx2_reload, "avx2_reload"},
+    {Isa::zen1, "zen1"},
     {Isa::avx512, "avx512"}};
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
@@ -1108,6 +1112,7 @@ bool isa_supported(Isa isa) {
       return true;
     case Isa::avx2:
     case Isa::avx2_reload:
+    case Isa::zen1:
       return __builtin_cpu_supports("avx2");
     case Isa::avx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
@@ -1119,28 +1124,31 @@ bool isa_supported(Isa isa) {
 #endif
 }
 
-/// Whether the AVX2 kernels should reload and re-form neighbours rather than shift them: on
-/// Zen 1 (128-bit pipes, where every AVX2 operation is two micro-ops and the pipes, not the
-/// loads, are the limit) measured faster, min over 8 alternating runs, ns per entry incl. the
-/// copy, N = 1e3 / 1e5: BM_FctStep 4.50 / 4.90 -> 3.61 / 4.10, widened 5.51 / 6.18 -> 4.97 /
-/// 6.02, FctStepZalesak (loop A only) unchanged. Elsewhere the shifts stay: on the AVX-512
-/// machine of 2026-12-16 forming each Delta and flux once by shifts was 12 % faster with AVX2
-/// (Boris-Book 0.97 -> 0.85 ns per entry at N = 1e4, the streaming kernel's block comment),
-/// and on cores with 256-bit pipes the extra subtractions and multiplications compete with
-/// the limiter's arithmetic.
-bool prefers_reloads() {
+/// The default variant: the widest the CPU has, except on Zen 1 (AMD family 17h, model 1:
+/// 128-bit pipes, so that every AVX2 operation is two micro-ops and a lane-crossing shuffle
+/// several), where it is zen1. There, in 6 alternating rounds of the variants (min, ns per
+/// entry incl. the benchmark's copy, N = 1e3 / 1e5 / 1e6, 2026-12-17), the baseline form beat
+/// both AVX2 forms for the Boris-Book family (BM_FctStep baseline 2.60 / 2.63 / 4.52, avx2
+/// 2.92 / 2.93 / 4.87, avx2_reload 2.72 / 2.80 / 4.70; widened 3.11 / 3.13 / 5.04, 3.51 /
+/// 3.55 / 5.38, 3.59 / 3.68 / 5.58), while AVX2 stayed ahead for Zalesak's limiter, whose two
+/// divisions per entry run on the division unit whatever the width (BM_FctStepZalesak 4.57 /
+/// 4.65 / 6.54 baseline, 4.40 / 4.47 / 6.36 avx2; BM_ZalesakStep 3.54 / 3.68 / 5.90, 3.40 /
+/// 3.46 / 5.85). (The session before had compared only the two AVX2 forms there, and made
+/// avx2_reload the default.) Elsewhere with AVX2 only, the shift form: on the AVX-512 machine
+/// of 2026-12-16, AVX2 forced, forming each Delta and flux once by shifts was 12 % faster
+/// than reloading (the streaming kernel's block comment) and the AVX2 variant well ahead of
+/// the baseline (1.7 against 2.9 ns per entry at N = 1e5 with the former block).
+Isa default_isa() {
+  if (isa_supported(Isa::avx512)) return Isa::avx512;
+  if (!isa_supported(Isa::avx2)) return Isa::baseline;
 #ifdef FCTLAB_FCT_X86
-  return __builtin_cpu_is("znver1");
-#else
-  return false;
+  if (__builtin_cpu_is("znver1")) return Isa::zen1;
 #endif
+  return Isa::avx2;
 }
 
 std::atomic<Isa>& isa_choice() {
-  static std::atomic<Isa> choice{isa_supported(Isa::avx512) ? Isa::avx512
-                                 : isa_supported(Isa::avx2)   ? (prefers_reloads() ? Isa::avx2_reload
-                                                                                   : Isa::avx2)
-                                                              : Isa::baseline};
+  static std::atomic<Isa> choice{default_isa()};
   return choice;
 }
 
@@ -1179,6 +1187,9 @@ void correct_closed_streaming(std::span<const double> v_old, std::span<double> v
 #ifdef FCTLAB_FCT_X86
     case Isa::avx512:
       return correct_closed_streaming_avx512<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+    case Isa::zen1:
+      if constexpr (kLimiter != FctLimiter::zalesak) break;  // the baseline form, below
+      [[fallthrough]];
     case Isa::avx2:
       return correct_closed_streaming_avx2<kUnit, kLimiter, false>(v_old, v, mass, eta, options,
                                                                    work);
@@ -1187,8 +1198,9 @@ void correct_closed_streaming(std::span<const double> v_old, std::span<double> v
                                                                   work);
 #endif
     default:
-      return correct_closed_streaming_base<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+      break;
   }
+  correct_closed_streaming_base<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
 }
 
 }  // namespace
@@ -1486,6 +1498,7 @@ void zalesak_chain_dispatch(std::span<const double> u_low, std::span<const doubl
       return zalesak_chain_avx512<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
     case Isa::avx2:
     case Isa::avx2_reload:  // the chain kernel has no lane shifts: one AVX2 form
+    case Isa::zen1:
       return zalesak_chain_avx2<kUnit, kPrev>(u_low, u_prev, mass, flux, work, options);
 #endif
     default:

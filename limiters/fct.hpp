@@ -220,11 +220,13 @@ void apply_pair_fluxes(std::span<const Pair> pairs, std::span<const double> flux
 
 /// The instruction set the streaming kernels (Boris-Book family on a closed chain, Zalesak on a
 /// chain) run with: "baseline" (x86-64 SSE2, or the plain build elsewhere), "avx2",
-/// "avx2_reload" (AVX2 with neighbouring values reloaded instead of lane-shifted) or "avx512";
-/// by default the widest the CPU has, with AVX2 in the form faster on it (avx2_reload on Zen 1,
-/// avx2 elsewhere). Every variant gives the same bits (no fused multiply-adds, fct.cpp); the choice only changes speed. fct_kernel_isas() lists those the
-/// CPU supports; set_fct_kernel_isa() (for tests and benchmarks; not thread-safe against
-/// running kernels) throws std::invalid_argument for an unknown or unsupported name.
+/// "avx2_reload" (AVX2 with neighbouring values reloaded instead of lane-shifted), "zen1"
+/// (per kernel: the Boris-Book family in the baseline form, Zalesak's limiter in AVX2) or
+/// "avx512"; by default the widest the CPU has, except zen1 on Zen 1 (where it was measured
+/// fastest, fct.cpp default_isa). Every variant gives the same bits (no fused multiply-adds,
+/// fct.cpp); the choice only changes speed. fct_kernel_isas() lists those the CPU supports;
+/// set_fct_kernel_isa() (for tests and benchmarks; not thread-safe against running kernels)
+/// throws std::invalid_argument for an unknown or unsupported name.
 std::string fct_kernel_isa();
 std::vector<std::string> fct_kernel_isas();
 void set_fct_kernel_isa(const std::string& name);

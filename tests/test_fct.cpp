@@ -223,10 +223,11 @@ TEST(FctStreaming, KernelIsaChoice) {
   const auto isas = fct_kernel_isas();
   ASSERT_FALSE(isas.empty());
   EXPECT_EQ(isas.front(), "baseline");
-  // The widest one by default; with AVX2 but no AVX-512, one of the two AVX2 forms.
+  // The widest one by default; with AVX2 but no AVX-512, avx2, or zen1 on a Zen 1.
   const std::string widest = isas.back();
-  if (widest == "avx2_reload") {
-    EXPECT_TRUE(fct_kernel_isa() == "avx2" || fct_kernel_isa() == "avx2_reload");
+  if (widest == "zen1") {
+    EXPECT_EQ(isas, (std::vector<std::string>{"baseline", "avx2", "avx2_reload", "zen1"}));
+    EXPECT_TRUE(fct_kernel_isa() == "avx2" || fct_kernel_isa() == "zen1");
   } else {
     EXPECT_EQ(fct_kernel_isa(), widest);
   }

@@ -159,7 +159,8 @@ void BM_Divide(benchmark::State& state) {
   auto divide = divide2;
   const std::string isa = limiters::fct_kernel_isa();
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  if (isa == "avx2" || isa == "avx2_reload") divide = divide4;
+  // (zen1 runs Zalesak's limiter, the kernels with divisions, in AVX2)
+  if (isa == "avx2" || isa == "avx2_reload" || isa == "zen1") divide = divide4;
   if (isa == "avx512") divide = divide8;
 #endif
   for (auto _ : state) {
@@ -398,7 +399,7 @@ BENCHMARK(BM_MemoryFv)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecon
 
 }  // namespace
 
-// Google Benchmark's main, plus --fct_isa=baseline|avx2|avx2_reload|avx512 to time one
+// Google Benchmark's main, plus --fct_isa=baseline|avx2|avx2_reload|zen1|avx512 to time one
 // instruction-set variant of the FCT kernels (default: fct_kernel_isa's, fct.hpp; all give
 // the same bits), and the variant used in the JSON context (fct_kernel_isa), which the study
 // reports.
