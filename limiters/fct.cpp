@@ -1088,9 +1088,10 @@ template <int kW, bool kUnit, FctLimiter kLimiter, bool kReload = false>
 // for AVX2 with the former six-array block; with the three-loop block 1.0 (AVX2) and 0.8-0.9
 // (AVX-512); the fused vector form: see the block comment of the streaming kernel, and
 // studies/bench/RESULTS.md for the current figures.
-// zen1 is not an instruction set of its own but a choice per kernel among the others: the
-// Boris-Book family (both of its limiters) in the baseline form, Zalesak's limiter (the
-// streaming kernel with it, and the chain kernel) in AVX2 (see default_isa).
+// zen1 is not an instruction set of its own but a choice per limiter among the forms: eq. 9
+// in the baseline's 2-lane code compiled for AVX2 (VEX encoding), the widened eq. 11 in the
+// baseline form, Zalesak's limiter (the streaming kernel with it, and the chain kernel) in
+// AVX2 (see default_isa).
 enum class Isa { baseline, avx2, avx2_reload, zen1, avx512 };
 /// The variants, narrowest first, with their names (fct_kernel_isa, fct_kernel_isas,
 /// set_fct_kernel_isa).
@@ -1133,7 +1134,10 @@ bool isa_supported(Isa isa) {
 /// 3.55 / 5.38, 3.59 / 3.68 / 5.58), while AVX2 stayed ahead for Zalesak's limiter, whose two
 /// divisions per entry run on the division unit whatever the width (BM_FctStepZalesak 4.57 /
 /// 4.65 / 6.54 baseline, 4.40 / 4.47 / 6.36 avx2; BM_ZalesakStep 3.54 / 3.68 / 5.90, 3.40 /
-/// 3.46 / 5.85). (The session before had compared only the two AVX2 forms there, and made
+/// 3.46 / 5.85). The baseline's code in the VEX encoding was faster again for eq. 9 and not
+/// for eq. 11 (6 rounds, N = 1e3 / 1e4 / 1e5: BM_FctStep 2.55 / 2.44 / 2.56 -> 2.26 / 2.26 /
+/// 2.44, widened 3.16 / 3.06 / 3.35 -> 3.37 / 3.25 / 3.35; a second series of 5 rounds the
+/// same way). (The session before had compared only the two AVX2 forms there, and made
 /// avx2_reload the default.) Elsewhere with AVX2 only, the shift form: on the AVX-512 machine
 /// of 2026-12-16, AVX2 forced, forming each Delta and flux once by shifts was 12 % faster
 /// than reloading (the streaming kernel's block comment) and the AVX2 variant well ahead of
@@ -1171,6 +1175,17 @@ template <bool kUnit, FctLimiter kLimiter, bool kReload>
                                                            FctWorkspace& work) {
   correct_closed_streaming_body<4, kUnit, kLimiter, kReload>(v_old, v, mass, eta, options, work);
 }
+/// The baseline's 2-lane code compiled for AVX2: the same vectors in the VEX encoding
+/// (three-operand forms, no register copies); zen1's form for eq. 9 (default_isa).
+template <bool kUnit, FctLimiter kLimiter>
+[[gnu::target("avx2")]] void correct_closed_streaming_vex128(std::span<const double> v_old,
+                                                             std::span<double> v,
+                                                             std::span<const double> mass,
+                                                             const FctEtas& eta,
+                                                             const FctOptions& options,
+                                                             FctWorkspace& work) {
+  correct_closed_streaming_body<2, kUnit, kLimiter>(v_old, v, mass, eta, options, work);
+}
 template <bool kUnit, FctLimiter kLimiter>
 [[gnu::target("avx512f,avx512vl,avx512dq")]] void correct_closed_streaming_avx512(
     std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
@@ -1187,8 +1202,12 @@ void correct_closed_streaming(std::span<const double> v_old, std::span<double> v
 #ifdef FCTLAB_FCT_X86
     case Isa::avx512:
       return correct_closed_streaming_avx512<kUnit, kLimiter>(v_old, v, mass, eta, options, work);
-    case Isa::zen1:
-      if constexpr (kLimiter != FctLimiter::zalesak) break;  // the baseline form, below
+    case Isa::zen1:  // per limiter, the form measured fastest on Zen 1 (default_isa)
+      if constexpr (kLimiter == FctLimiter::boris_book) {
+        return correct_closed_streaming_vex128<kUnit, kLimiter>(v_old, v, mass, eta, options,
+                                                               work);
+      }
+      if constexpr (kLimiter == FctLimiter::widened) break;  // the baseline form, below
       [[fallthrough]];
     case Isa::avx2:
       return correct_closed_streaming_avx2<kUnit, kLimiter, false>(v_old, v, mass, eta, options,

@@ -221,7 +221,8 @@ void apply_pair_fluxes(std::span<const Pair> pairs, std::span<const double> flux
 /// The instruction set the streaming kernels (Boris-Book family on a closed chain, Zalesak on a
 /// chain) run with: "baseline" (x86-64 SSE2, or the plain build elsewhere), "avx2",
 /// "avx2_reload" (AVX2 with neighbouring values reloaded instead of lane-shifted), "zen1"
-/// (per kernel: the Boris-Book family in the baseline form, Zalesak's limiter in AVX2) or
+/// (per limiter: eq. 9 in the baseline's code VEX-encoded, eq. 11 in the baseline form,
+/// Zalesak's in AVX2) or
 /// "avx512"; by default the widest the CPU has, except zen1 on Zen 1 (where it was measured
 /// fastest, fct.cpp default_isa). Every variant gives the same bits (no fused multiply-adds,
 /// fct.cpp); the choice only changes speed. fct_kernel_isas() lists those the CPU supports;
