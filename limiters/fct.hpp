@@ -222,12 +222,11 @@ void apply_pair_fluxes(std::span<const Pair> pairs, std::span<const double> flux
 /// chain) run with: "baseline" (x86-64 SSE2, or the plain build elsewhere), "avx2",
 /// "avx2_reload" (AVX2 with neighbouring values reloaded instead of lane-shifted), "zen1"
 /// (per limiter: eq. 9 in the baseline's code VEX-encoded, eq. 11 in the baseline form,
-/// Zalesak's in AVX2) or
-/// "avx512"; by default the widest the CPU has, except zen1 on Zen 1 (where it was measured
-/// fastest, fct.cpp default_isa). Every variant gives the same bits (no fused multiply-adds,
-/// fct.cpp); the choice only changes speed. fct_kernel_isas() lists those the CPU supports;
-/// set_fct_kernel_isa() (for tests and benchmarks; not thread-safe against running kernels)
-/// throws std::invalid_argument for an unknown or unsupported name.
+/// Zalesak's in AVX2) or "avx512"; by default the widest the CPU has, except zen1 on Zen 1
+/// (where it was measured fastest, fct.cpp default_isa). Every variant gives the same bits
+/// (no fused multiply-adds, fct.cpp); the choice only changes speed. fct_kernel_isas() lists
+/// those the CPU supports; set_fct_kernel_isa() (for tests and benchmarks; not thread-safe
+/// against running kernels) throws std::invalid_argument for an unknown or unsupported name.
 std::string fct_kernel_isa();
 std::vector<std::string> fct_kernel_isas();
 void set_fct_kernel_isa(const std::string& name);

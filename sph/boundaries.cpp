@@ -23,7 +23,7 @@ GhostSet::GhostSet(Side side, Rule rule, const BodyParticles& body, int body_ind
   for (auto* a : {&x, &v, &sigma, &rho, &mass, &volume, &L, &depth}) a->assign(n, 0.0);
   for (auto* a : {&r, &h, &inv_h, &dw}) a->assign(n * n, 0.0);
   for (std::size_t k = 0; k < n * n; ++k) {  // one body: one smoothing length
-    h[k] = body.h;          // m
+    h[k] = body.h;            // m
     inv_h[k] = 1.0 / body.h;  // 1/m
   }
   std::fill(L.begin(), L.end(), 1.0);

@@ -117,7 +117,9 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
   list_.init(n_, reach, 2 * n_ * per_particle);
   list_.build(p_.X);
   active_.reserve(2 * n_ * per_particle);
-  for (auto* a : {&active_h_, &active_inv_h_, &pair_r_, &pair_dw_}) a->resize(2 * n_ * per_particle);
+  for (auto* a : {&active_h_, &active_inv_h_, &pair_r_, &pair_dw_}) {
+    a->resize(2 * n_ * per_particle);
+  }
 
   // Ghost sets: outer ends always (free, fixed or velocity-driven); both faces of every
   // separable interface (active while it is open). Bonded interfaces need none.
@@ -233,11 +235,11 @@ void SphDiscretisation::rebuild_active() {
   // Uniform runs: particles i whose pairs are exactly (i - B, i) .. (i - 1, i), (i, i + 1) ..
   // (i, i + B), whose B predecessors have B pairs each (so that the pair (i - d, i) is at
   // active_start_[i] - (B - 1) d - 1), and whose list window ends at i + B + 1 < n (the
-  // particle the staleness test looks at, at a fixed offset): the interior of a body, all of
-  // it but the last B + 1 particles before a face. There the gathered pair sums have a fixed shape and vectorise
-  // (pair_sums_uniform). Only runs of kMinRun particles or more, of band widths 1 .. 4 (h up
-  // to 2 dx), within the capacity reserved at construction (no allocation; a run not listed
-  // takes the general loop, which gives the same numbers).
+  // particle the staleness test looks at, at a fixed offset): the interior of a body, all of it
+  // but the last B + 1 or so particles before a face. There the gathered pair sums have a fixed
+  // shape and vectorise (pair_sums_uniform). Only runs of kMinRun particles or more, of band
+  // widths 1 .. 4 (h up to 2 dx), within the capacity reserved at construction (no allocation;
+  // a run not listed takes the general loop, which gives the same numbers).
   uniform_runs_.clear();
   std::size_t run_begin = 0, run_width = 0;
   auto close_run = [&](std::size_t end) {
