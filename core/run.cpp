@@ -107,11 +107,16 @@ class RunObserver final : public StepObserver {
   }
 
   /// Instability test (cheap, every 16 steps): the total energy may not exceed twice the
-  /// exact energy at that time (the schemes here are conservative or dissipative; growth
-  /// by a factor 2 is a blow-up), or 100 times the initial energy where no exact solution exists.
-  void check_energy(double t, long step, std::span<const double> y) const {
+  /// largest exact energy of the checks so far (the schemes here are conservative or
+  /// dissipative; growth by a factor 2 is a blow-up), or 100 times the initial energy where no
+  /// exact solution exists. The largest so far, not the exact energy at t: with an end driven
+  /// at a prescribed velocity the exact energy returns to zero (a bar free at the other end is
+  /// at rest and unstressed again every 4 transits), where any numerical solution, with its
+  /// dispersion or diffusion, holds more than twice it.
+  void check_energy(double t, long step, std::span<const double> y) {
     const double e = d_.totals(y).energy();
-    const double ref = exact_ ? 2.0 * std::max(exact_->energy(t), e0_) : 100.0 * e0_;
+    if (exact_) exact_peak_ = std::max(exact_peak_, exact_->energy(t));
+    const double ref = exact_ ? 2.0 * std::max(exact_peak_, e0_) : 100.0 * e0_;
     if (!(ref > 0) || e <= ref) return;
     const FieldRange v = d_.kick_range();
     std::size_t worst = v.offset;
@@ -120,7 +125,7 @@ class RunObserver final : public StepObserver {
     throw NumericalError(fmt::format(
         "instability detected at t = {:.6e} s, step {}: total energy {:.4e} J/m^2 exceeds {:.4e} "
         "({}); largest |{}| = {:.4e} at index {} of {} (discretisation {}){}",
-        t, step, e, ref, exact_ ? "twice the exact energy" : "100 x the initial energy", v.name,
+        t, step, e, ref, exact_ ? "twice the largest exact energy so far" : "100 x the initial energy", v.name,
         std::abs(y[worst]), worst - v.offset, v.size, d_.name(), hint_));
   }
 
@@ -147,6 +152,7 @@ class RunObserver final : public StepObserver {
   const Discretisation& d_;
   const ExactSolution* exact_;
   double e0_;
+  double exact_peak_ = 0;  ///< largest exact energy at the checks so far, J/m^2
   std::vector<FieldRange> fields_;
   double t_end_;
   bool progress_;

@@ -7,9 +7,10 @@
 // The stability test (stated in every report): a run of `transits` wave transits (one transit
 // = sum over bodies of length / wave speed) at Courant number C is STABLE when
 //   1. it completes: no non-finite value, and the run loop's own instability detection (total
-//      energy above twice the exact energy, checked every 16 steps; core/run.hpp) does not
-//      fire; any other numerical failure (step-size collapse, a nonlinear solver that does not
-//      converge) also counts as unstable, and its message is recorded;
+//      energy above twice the largest exact energy so far, checked every 16 steps;
+//      core/run.cpp) does not fire; any other numerical failure (step-size collapse, a
+//      nonlinear solver that does not converge) also counts as unstable, and its message is
+//      recorded;
 //   2. its total energy does not grow: E_final <= (1 + energy_growth) E_initial, energy_growth
 //      = 0.01 by default (from summary.json's conservation block, energy_relative_change).
 //

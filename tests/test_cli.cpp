@@ -186,6 +186,32 @@ TEST(Cli, InterruptedRunKeepsFinishedFilesAndSaysHowItEnded) {
   EXPECT_NE(prof.find("\n1e-07,"), std::string::npos);
 }
 
+TEST(Cli, DrivenEndRunsPassTheEnergyMinimaOfTheExactSolution) {
+  // A bar free at its left end and pulled at 80 m/s at its right one: the exact solution is at
+  // rest and unstressed again at 4 transits (23.4 us here), its energy zero, where every
+  // numerical solution holds some. The instability test compares with the largest exact
+  // energy so far, so these stable runs complete (they stopped with status 3 when it compared
+  // with the exact energy at t).
+  const auto scene = write_file("driven.yaml", R"(scene: driven
+materials:
+  m: {model: linear_elastic, density: 7500, bulk_modulus: 5.5e9, shear_modulus: 0}
+bodies:
+  - {name: bar, material: m, from: 0.0, to: 0.005}
+boundaries: {left: free, right: {velocity: 80}}
+end_time: 30e-6
+method: {spacing: 1e-4}
+)");
+  for (const std::string d : {"fv", "fd", "sph"}) {
+    SCOPED_TRACE(d);
+    const fs::path out = scratch("driven_" + d);
+    const Result r = fctlab("run '" + scene.string() + "' --quiet --set method.discretisation=" +
+                            d + " --out '" + out.string() + "'");
+    EXPECT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(j["status"], "completed");
+  }
+}
+
 TEST(Cli, UnstableRunStopsWithStatus3AndNamesWhereItFailed) {
   // Courant 1.2 is beyond the staggered leapfrog's stability limit of 1 (von Neumann).
   const auto scene = write_file("unstable.yaml", kSmall);
