@@ -25,13 +25,29 @@ void write_atomic(const std::filesystem::path& path, const std::string& content)
 
 ProfileTable::ProfileTable() : text_("time,body,X,x,velocity,stress,density\n") {}
 
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + '"';
+}
+
 void ProfileTable::append(double t, const std::vector<ProfilePoint>& points,
                           const std::vector<std::string>& body_names) {
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : std::string(); };
+  std::vector<std::string> names;
+  names.reserve(body_names.size());
+  for (const auto& n : body_names) names.push_back(csv_field(n));
+  // The time in the shortest form that reads back as the same double ({}): the rows of an
+  // output time carry exactly the requested time, and two close times stay apart.
+  const std::string time = fmt::format("{}", t);
   for (const auto& p : points) {
     const std::string& b =
-        p.body >= 0 && p.body < static_cast<int>(body_names.size()) ? body_names[p.body] : "?";
-    text_ += fmt::format("{:.10g},{},{:.10g},{:.10g},{},{},{}\n", t, b, p.X, p.x, num(p.velocity),
+        p.body >= 0 && p.body < static_cast<int>(names.size()) ? names[p.body] : "?";
+    text_ += fmt::format("{},{},{:.10g},{:.10g},{},{},{}\n", time, b, p.X, p.x, num(p.velocity),
                          num(p.stress), num(p.density));
   }
 }

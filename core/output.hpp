@@ -13,8 +13,13 @@ namespace fctlab {
 /// Writes `content` to `path` atomically (temporary file + rename). Throws std::runtime_error.
 void write_atomic(const std::filesystem::path& path, const std::string& content);
 
+/// `text` as one CSV field (RFC 4180): quoted, with its quotes doubled, when it holds a comma,
+/// a quote or a line break (body names may).
+std::string csv_field(const std::string& text);
+
 /// profiles.csv accumulated over output times; header time,body,X,x,velocity,stress,density.
-/// A field that a point does not carry (NaN) is written empty.
+/// A field that a point does not carry (NaN) is written empty; the time is written exactly
+/// (the shortest decimal that reads back as the same double), the body name as csv_field.
 class ProfileTable {
  public:
   ProfileTable();

@@ -180,7 +180,7 @@ std::string exact_breakpoints(const ExactSolution& exact, const Scene& s, Field 
   const auto jumps = exact.jumps(f, t);
   for (const auto& b : s.bodies) {
     auto row = [&](double X, double v) {
-      out += fmt::format("{:.10g},{},{:.10g},{:.10g}\n", t, field_name(f), X, v);
+      out += fmt::format("{},{},{:.10g},{:.10g}\n", t, field_name(f), X, v);  // t exact
     };
     const double eps = 1e-9 * b.length();
     row(b.from, exact.value(f, b.from + eps, t));
@@ -191,7 +191,7 @@ std::string exact_breakpoints(const ExactSolution& exact, const Scene& s, Field 
       }
     }
     row(b.to, exact.value(f, b.to - eps, t));
-    out += fmt::format("{:.10g},{},,\n", t, field_name(f));
+    out += fmt::format("{},{},,\n", t, field_name(f));
   }
   return out;
 }
@@ -245,7 +245,16 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   Integrator& integ = *sim.integrator;
   const bool write = !options.out_dir.empty();
   if (write) {
-    std::filesystem::create_directories(options.out_dir);
+    try {
+      std::filesystem::create_directories(options.out_dir);
+      // The files of an earlier run in the same folder go first: a run that fails before
+      // its first output time must not leave another run's profiles beside its summary.
+      for (const char* f : {"profiles.csv", "exact.csv", "summary.json"})
+        std::filesystem::remove(options.out_dir / f);
+    } catch (const std::filesystem::filesystem_error& e) {
+      throw std::runtime_error(fmt::format("output folder '{}' (--out): {}",
+                                           options.out_dir.string(), e.code().message()));
+    }
     write_atomic(options.out_dir / "resolved.yaml", sim.file.resolved_yaml());
   }
   std::vector<std::string> body_names;

@@ -186,6 +186,35 @@ TEST(Cli, InterruptedRunKeepsFinishedFilesAndSaysHowItEnded) {
   EXPECT_NE(prof.find("\n1e-07,"), std::string::npos);
 }
 
+TEST(Cli, FailedRunLeavesNoFilesOfAnEarlierRunInItsFolder) {
+  // A completed run, then a failing one into the same folder: what the folder holds must all
+  // be the second run's (its profiles, if any, at times it reached), not the first's.
+  const auto scene = write_file("reuse.yaml", kSmall);
+  const fs::path out = scratch("reuse");
+  ASSERT_EQ(fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'").status, 0);
+  ASSERT_TRUE(fs::exists(out / "profiles.csv"));
+  const Result r = fctlab("run '" + scene.string() + "' --quiet --set method.integrator.cfl=1.2 --out '" +
+                          out.string() + "'");
+  ASSERT_EQ(r.status, 3) << r.err;
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  const double reached = j["reached_time"].get<double>();
+  for (const char* f : {"profiles.csv", "exact.csv"}) {
+    if (!fs::exists(out / f)) continue;
+    std::istringstream in(slurp(out / f));
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) EXPECT_LE(std::stod(line.substr(0, line.find(','))), reached) << f;
+  }
+}
+
+TEST(Cli, UncreatableOutputFolderIsNamed) {
+  const auto scene = write_file("small.yaml", kSmall);
+  const Result r = fctlab("run '" + scene.string() + "' --quiet --out /proc/fctlab_no_such_dir");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/proc/fctlab_no_such_dir"), std::string::npos) << r.err;
+}
+
 TEST(Cli, DrivenEndRunsPassTheEnergyMinimaOfTheExactSolution) {
   // A bar free at its left end and pulled at 80 m/s at its right one: the exact solution is at
   // rest and unstressed again at 4 transits (23.4 us here), its energy zero, where every

@@ -54,3 +54,28 @@ TEST(Output, ProfileTableWritesMissingFieldsEmpty) {
             "1e-05,flyer,0.5,0.5001,25,,\n"
             "1e-05,target,0.75,0.75,,-1280000000,7830\n");
 }
+
+TEST(Output, ProfileTableWritesTheTimeExactlyAndQuotesNames) {
+  // Output times are matched by value: the time column reads back as the very double asked
+  // for (it was rounded to 10 digits, so 1e-5 and 1.00000000001e-5 shared a label), and a
+  // body name with a comma or a quote is one CSV field (RFC 4180), as Python's csv reads it.
+  ProfileTable t;
+  ProfilePoint p;
+  p.X = 0.25;
+  p.x = 0.25;
+  p.velocity = 1;
+  const double t1 = 0.00019875882721322486, t2 = 1.00000000001e-5;
+  t.append(t1, {p}, {"fly, er \"2\""});
+  t.append(t2, {p}, {"plain"});
+  std::istringstream in(t.text());
+  std::string header, row1, row2;
+  std::getline(in, header);
+  std::getline(in, row1);
+  std::getline(in, row2);
+  EXPECT_EQ(std::stod(row1.substr(0, row1.find(','))), t1) << row1;
+  EXPECT_EQ(std::stod(row2.substr(0, row2.find(','))), t2) << row2;
+  EXPECT_EQ(row1.substr(row1.find(',') + 1, 15), "\"fly, er \"\"2\"\"\"") << row1;
+  EXPECT_EQ(row2.substr(row2.find(',')), ",plain,0.25,0.25,1,,");
+  EXPECT_EQ(csv_field("a\nb"), "\"a\nb\"");
+  EXPECT_EQ(csv_field("steel"), "steel");
+}
