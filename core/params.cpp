@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "core/errors.hpp"
@@ -317,6 +318,32 @@ bool looks_binary(const std::string& text) {
   return false;
 }
 
+/// YAML allows each key once per mapping, but yaml-cpp keeps both entries of a repeated key
+/// and looks up the first: a scene saying `density: 2700, density: 27000` ran with 2700 and
+/// no word. Refused here, with the line of the repeat.
+void check_unique_keys(const YAML::Node& n, const std::string& path, const std::string& file) {
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i)
+      check_unique_keys(n[i], path.empty() ? std::to_string(i) : path + "." + std::to_string(i),
+                        file);
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::set<std::string> seen;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+    const std::string sub = path.empty() ? key : path + "." + key;
+    if (!key.empty() && !seen.insert(key).second) {
+      const YAML::Mark m = it->first.Mark();
+      throw InputError(fmt::format("{}{}: {}: the key appears twice in its block; expected each "
+                                   "key once (YAML)",
+                                   file, m.is_null() ? std::string() : ":" + std::to_string(m.line + 1),
+                                   sub));
+    }
+    check_unique_keys(it->second, sub, file);
+  }
+}
+
 void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx) {
   const auto eq = item.find('=');
   if (eq == std::string::npos || eq == 0) {
@@ -403,6 +430,7 @@ Params load_scene_string(const std::string& text, const std::string& name,
     throw InputError(fmt::format("{}: expected a mapping of keys at the top level, got {}", name,
                                  describe(root)));
   }
+  check_unique_keys(root, "", name);
   for (const auto& o : overrides) apply_override(root, o, *ctx);
   return Params(root, "", ctx);
 }

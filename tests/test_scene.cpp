@@ -147,6 +147,18 @@ TEST(Scene, ErrorsCarryTheLineNumber) {
   EXPECT_NE(msg.find("test.yaml:5:"), std::string::npos) << msg;  // bodies.0 is on line 5
 }
 
+TEST(Scene, RepeatedKeysAreRefusedWithTheirLine) {
+  // yaml-cpp keeps both entries of a repeated key and reads the first; YAML allows one.
+  std::string msg = error_of(replace(kGood, "velocity: 50", "velocity: 50, velocity: -50"));
+  EXPECT_NE(msg.find("test.yaml:5: bodies.0.velocity"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("twice"), std::string::npos) << msg;
+  msg = error_of(replace(kGood, "density: 7800,", "density: 7800, density: 78000,"));
+  EXPECT_NE(msg.find("test.yaml:3: materials.steel.density"), std::string::npos) << msg;
+  msg = error_of(std::string(kGood) + "method:\n  spacing: 1e-3\n");
+  EXPECT_NE(msg.find("test.yaml:11: method"), std::string::npos) << msg;  // the repeat
+  EXPECT_EQ(error_of(kGood), "");
+}
+
 TEST(Scene, UnknownKeyListsTheAllowedOnes) {
   const std::string msg = error_of(replace(kGood, "velocity: 50}", "velocity: 50, speed: 3}"));
   EXPECT_NE(msg.find("allowed here"), std::string::npos) << msg;
