@@ -168,15 +168,19 @@ SceneFile read_scene(Params root) {
   YAML::Node tnode = out.raw("times", "[end_time]", "profile output times, s, increasing");
   if (tnode.IsDefined() && !tnode.IsNull()) {
     if (!tnode.IsSequence() && !tnode.IsScalar()) out.fail("times", "expected a list of times");
-    YAML::Node seq = tnode;
+    // The items as a list of their own (a copy of YAML::Node handles, not of the nodes: an
+    // assignment to a Node that refers to tnode would overwrite tnode itself in the scene's
+    // tree, and the scalar's line with it).
+    std::vector<YAML::Node> items;
     if (tnode.IsScalar()) {
-      seq = YAML::Node(YAML::NodeType::Sequence);
-      seq.push_back(tnode);
+      items.push_back(tnode);
+    } else {
+      for (std::size_t i = 0; i < tnode.size(); ++i) items.push_back(tnode[i]);
     }
-    for (std::size_t i = 0; i < seq.size(); ++i) {
+    for (std::size_t i = 0; i < items.size(); ++i) {
       double t = 0;
       try {
-        t = seq[i].as<double>();
+        t = items[i].as<double>();
       } catch (const YAML::Exception&) {
         out.fail("times", fmt::format("item {} is not a number", i));
       }

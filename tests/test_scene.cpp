@@ -145,6 +145,9 @@ TEST(Scene, EveryKindOfBadSceneNamesTheKey) {
 TEST(Scene, ErrorsCarryTheLineNumber) {
   const std::string msg = error_of(replace(kGood, "velocity: 50", "velocity: fast"));
   EXPECT_NE(msg.find("test.yaml:5:"), std::string::npos) << msg;  // bodies.0 is on line 5
+  // A single output time given as a scalar (its line was lost when the list was formed).
+  const std::string one = error_of(replace(kGood, "times: [10e-6, 28e-6]", "times: soon"));
+  EXPECT_NE(one.find("test.yaml:8: output.times"), std::string::npos) << one;
 }
 
 TEST(Scene, RepeatedKeysAreRefusedWithTheirLine) {
