@@ -431,7 +431,13 @@ Params load_scene_string(const std::string& text, const std::string& name,
                                  describe(root)));
   }
   check_unique_keys(root, "", name);
-  for (const auto& o : overrides) apply_override(root, o, *ctx);
+  for (const auto& o : overrides) {
+    try {
+      apply_override(root, o, *ctx);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{} {}", name, e.what()));  // the scene it was applied to
+    }
+  }
   return Params(root, "", ctx);
 }
 
