@@ -261,6 +261,7 @@ GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
   }
   closed_.assign(contacts_.size(), 0);
   closing_.assign(contacts_.size(), 0);
+  status_.assign(contacts_.size(), -1);
 
   // 4. Face work arrays and the Zalesak pair graph (static pairs + room for every contact).
   wave_a_.assign(nf, 0.0);
@@ -306,6 +307,7 @@ std::vector<FieldRange> GodunovFv::fields() const {
 
 void GodunovFv::initial_state(std::span<double> y) const {
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
+  std::fill(status_.begin(), status_.end(), std::int8_t{-1});  // decided on each state until a step ends
   for (std::size_t i = 0; i < nn; ++i) y[i] = grid_.node_X[i];  // faces at rest positions, m
   for (std::size_t j = 0; j < nc; ++j) {
     y[nn + j] = body_velocity_[grid_.cell_body[j]];  // each body at its own velocity, m/s
@@ -327,14 +329,21 @@ double GodunovFv::gap(std::size_t k, std::span<const double> y) const {
 
 // ---- faces --------------------------------------------------------------------------------
 
-void GodunovFv::decide_contacts(std::span<const double> x) {
+bool GodunovFv::contact_rule(std::size_t k, std::span<const double> x, const double* v,
+                             const double* s) const {
   // Closed iff touching (gap <= 0) and the contact solution is compressive (header).
+  const Contact& c = contacts_[k];
+  const AcousticRiemann w = acoustic_riemann(v[c.cell_l], s[c.cell_l], ext_z_[c.cell_l],
+                                             v[c.cell_r], s[c.cell_r], ext_z_[c.cell_r]);
+  return x[c.node_r] - x[c.node_l] <= 0.0 && w.sigma <= 0.0;
+}
+
+void GodunovFv::decide_contacts(std::span<const double> x) {
   for (std::size_t k = 0; k < contacts_.size(); ++k) {
-    const Contact& c = contacts_[k];
-    const AcousticRiemann w =
-        acoustic_riemann(ext_v_[c.cell_l], ext_s_[c.cell_l], ext_z_[c.cell_l], ext_v_[c.cell_r],
-                         ext_s_[c.cell_r], ext_z_[c.cell_r]);
-    closed_[k] = (x[c.node_r] - x[c.node_l] <= 0.0 && w.sigma <= 0.0) ? 1 : 0;
+    // The semi-discrete form keeps the status of the last step boundary (header).
+    closed_[k] = time_ == Time::semi_discrete && status_[k] >= 0
+                     ? static_cast<std::uint8_t>(status_[k])
+                     : static_cast<std::uint8_t>(contact_rule(k, x, ext_v_.data(), ext_s_.data()));
   }
 }
 
@@ -673,6 +682,15 @@ void GodunovFv::post_step(double t_new, double dt, std::span<const double> y_old
     if (y_new[c.node_r] < y_new[c.node_l]) {
       const double mid = 0.5 * (y_new[c.node_l] + y_new[c.node_r]);
       y_new[c.node_l] = y_new[c.node_r] = mid;
+    }
+  }
+  // The semi-discrete form's contact status for every stage of the next step, from the state
+  // at its start (header): on stage states an implicit method's Newton perturbations flipped
+  // a contact that sits on its switch (gap 0, zero interface stress) as the flyer separates.
+  if (time_ == Time::semi_discrete) {
+    const std::size_t nn = grid_.nodes(), nc = grid_.cells();
+    for (std::size_t k = 0; k < contacts_.size(); ++k) {
+      status_[k] = contact_rule(k, y_new, y_new.data() + nn, y_new.data() + nn + nc) ? 1 : 0;
     }
   }
   // 5. Momentum delivered through held ends (only held faces carry external force), Pa s.

@@ -26,7 +26,12 @@
 //   * the face values are then overwritten with the exact boundary values (free: sigma = 0,
 //     held: v = V), so that momentum and the held velocity are exact to the last bit;
 //   * a separable interface is closed iff its gap x_R - x_L <= 0 and its contact Riemann
-//     solution is compressive (sigma* <= 0); otherwise both faces are free surfaces. Open faces
+//     solution is compressive (sigma* <= 0); otherwise both faces are free surfaces. The
+//     semi-discrete form decides it at step boundaries (initial state: on each state until
+//     the first step ends) and keeps it for every stage, as the FD contact does
+//     (fd/contact.hpp): on stage states an implicit method's Newton perturbations flipped a
+//     contact sitting on its switch as the flyer separates, and every DIRK table then failed
+//     to converge with FCT (tests/test_integrator_flyer.cpp). Open faces
 //     approach iff the contact solution would be compressive (v*_R,free - v*_L,free =
 //     sigma*_contact (Z_L + Z_R) / (Z_L Z_R)), so a closing gap always closes in compression.
 //     In the one-step scheme a gap that closes within a step (overlap at its end) is resolved
@@ -212,6 +217,9 @@ class GodunovFv final : public Discretisation {
   std::vector<End> ends_;
   std::vector<Contact> contacts_;
   std::vector<std::uint8_t> closed_, closing_;  ///< per contact: closed / closing this step
+  /// Semi-discrete form: per contact the status (1 closed, 0 open) decided at the last step
+  /// boundary and kept for every stage of the step; -1 before the first (initial_state).
+  mutable std::vector<std::int8_t> status_;
   // Zalesak pair graph.
   std::vector<limiters::Pair> pairs_;
   std::vector<std::size_t> pair_face_, pair_face2_;  ///< faces of each pair (face2: contact R)
@@ -223,6 +231,9 @@ class GodunovFv final : public Discretisation {
   double cache_t_ = 0;       ///< time of the last rhs
   long rhs_since_post_ = 0;  ///< rhs calls since the last post_step
 
+  /// The contact rule for contact k on positions x and cell values v, s (cells of the grid).
+  bool contact_rule(std::size_t k, std::span<const double> x, const double* v,
+                    const double* s) const;
   void decide_contacts(std::span<const double> x);
   void fill_ghosts();
   void solve_faces();

@@ -91,3 +91,24 @@ TEST(EveryIntegratorOnTheFlyer, LandsOnTheOutputTimesAndAgreesWithItsOrder) {
     }
   }
 }
+
+TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteWithFctThroughTheSeparation) {
+  // The flyer separates at about 6.8 us; the FV contact status is decided at step boundaries
+  // in the semi-discrete form too (fd/fv_godunov.hpp), so Newton's perturbed stage states no
+  // longer flip it (before that, every DIRK table failed to converge there with FCT).
+  register_everything();
+  int implicit = 0;
+  for (const std::string& name : integrators().names()) {
+    const auto props = make_integrator(name, 0.5)->properties();
+    if (props.is_explicit || !props.post_step_hook) continue;
+    ++implicit;
+    std::vector<std::string> sets = {"method.spacing=1e-3", "output.times=[4e-6, 9e-6]",
+                                     "end_time=9e-6", "method.discretisation=fv",
+                                     "method.fv.time=semi_discrete", "method.stabilisation=fct",
+                                     "method.integrator.name=" + name};
+    Simulation sim = build_simulation(read_scene_file(kScene, sets));
+    RunResult r = run_simulation(sim, RunOptions{"", true});
+    EXPECT_EQ(r.status, "completed") << name << ": " << r.message;
+  }
+  EXPECT_GE(implicit, 10);
+}
