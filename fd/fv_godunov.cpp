@@ -307,7 +307,8 @@ std::vector<FieldRange> GodunovFv::fields() const {
 
 void GodunovFv::initial_state(std::span<double> y) const {
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
-  std::fill(status_.begin(), status_.end(), std::int8_t{-1});  // decided on each state until a step ends
+  // Contacts decided on each state until the first step ends (semi-discrete form, header).
+  std::fill(status_.begin(), status_.end(), std::int8_t{-1});
   for (std::size_t i = 0; i < nn; ++i) y[i] = grid_.node_X[i];  // faces at rest positions, m
   for (std::size_t j = 0; j < nc; ++j) {
     y[nn + j] = body_velocity_[grid_.cell_body[j]];  // each body at its own velocity, m/s
