@@ -39,11 +39,12 @@ SphOptions SphOptions::read(const Scene& scene, Params& method) {
   SphOptions o;
   Params sp = method.child("sph", "SPH options: kernel, h_over_dx, form, gradient_correction");
   o.kernel = sp.get_choice("kernel", o.kernel, kernels().names(), "smoothing kernel");
-  o.h_over_dx = sp.get_number("h_over_dx", o.h_over_dx, 0.5, 4.0,
-                              "smoothing length h over the particle spacing dx_b");
-  if (!(o.h_over_dx > 0.5)) {
-    sp.fail("h_over_dx", "must exceed 0.5: the kernel support 2h must reach the neighbours "
-                         "at distance dx");
+  o.h_over_dx = sp.get<double>("h_over_dx", o.h_over_dx,
+                                "smoothing length h over the particle spacing dx_b, in (0.5, 4]");
+  if (!(o.h_over_dx > 0.5 && o.h_over_dx <= 4.0)) {
+    sp.fail("h_over_dx", fmt::format("value {} is outside (0.5, 4]: the kernel support 2h must "
+                                     "reach the neighbours at distance dx",
+                                     format_number(o.h_over_dx)));
   }
   const std::string form =
       sp.get_choice("form", "difference", {"difference", "symmetric"},
