@@ -335,10 +335,10 @@ void check_unique_keys(const YAML::Node& n, const std::string& path, const std::
     const std::string sub = path.empty() ? key : path + "." + key;
     if (!key.empty() && !seen.insert(key).second) {
       const YAML::Mark m = it->first.Mark();
+      const std::string line = m.is_null() ? std::string() : ":" + std::to_string(m.line + 1);
       throw InputError(fmt::format("{}{}: {}: the key appears twice in its block; expected each "
                                    "key once (YAML)",
-                                   file, m.is_null() ? std::string() : ":" + std::to_string(m.line + 1),
-                                   sub));
+                                   file, line, sub));
     }
     check_unique_keys(it->second, sub, file);
   }

@@ -125,7 +125,8 @@ class RunObserver final : public StepObserver {
     throw NumericalError(fmt::format(
         "instability detected at t = {:.6e} s, step {}: total energy {:.4e} J/m^2 exceeds {:.4e} "
         "({}); largest |{}| = {:.4e} at index {} of {} (discretisation {}){}",
-        t, step, e, ref, exact_ ? "twice the largest exact energy so far" : "100 x the initial energy", v.name,
+        t, step, e, ref,
+        exact_ ? "twice the largest exact energy so far" : "100 x the initial energy", v.name,
         std::abs(y[worst]), worst - v.offset, v.size, d_.name(), hint_));
   }
 

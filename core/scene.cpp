@@ -91,7 +91,8 @@ SceneFile read_scene(Params root) {
   s.name = root.get<std::string>("scene", stem.empty() ? "scene" : stem,
                                  "scene name, used for the default output folder");
   if (s.name.empty() || s.name.find('/') != std::string::npos || s.name == "." || s.name == "..") {
-    root.fail("scene", "expected a plain name (a folder name under out/: not empty, '.' or '..', no '/')");
+    root.fail("scene",
+              "expected a plain name (a folder name under out/: not empty, '.' or '..', no '/')");
   }
 
   // --- materials ---

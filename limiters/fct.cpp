@@ -562,7 +562,7 @@ template <int kW, bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPreli
 /// memory, in bounds): they are never used.
 /// kReload (the avx2_reload variant): Delta_{k-2} .. Delta_{k+2} are formed again from V-bar
 /// reloaded from L1 instead of shifted, the same subtraction of the same operands (the same
-/// bits): fewer floating-point-pipe operations and more loads, see kIsas.
+/// bits): fewer floating-point-pipe operations and more loads (measured: default_isa).
 template <int kW, bool kReload = false>
 struct SlidingDeltas {
   using V = typename Vec<kW>::d;
