@@ -11,6 +11,7 @@
 //
 // Conventions: r >= 0 is the distance |x_i - x_j| (m), q = r/h. dW(r, h) is dW/dr (1/m^2),
 // which is <= 0; the gradient with respect to x_i is dW(r, h) * (x_i - x_j) / r.
+#include <cstddef>
 #include <functional>
 #include <memory>
 #include <span>
@@ -38,6 +39,18 @@ class Kernel {
   /// (studies/bench/notes.md).
   virtual void dW_batch(std::span<const double> r, std::span<const double> inv_h,
                         std::span<double> out) const = 0;
+  /// The pair geometry of a uniform run of the SPH operator fused with the batch: particles
+  /// i in [i0, i1) with band width `width` (1 .. 4), the pair (i, i + d), d = 1 .. width, at
+  /// index s0 + width (i - i0) + d - 1; out = dW of r = x[i + d] - x[i] with inv_h of the
+  /// pair, bitwise what dW_batch gives for those r. Also gx[i] = x[i], r of the pairs when
+  /// r is not null, and with check the neighbour list's staleness test of the run: 1 if
+  /// x[i + width + 1] - x[i] < radius for some i, else 0. One pass, where the separate
+  /// distance pass and batch wrote the distances and read them back (32 B per particle at
+  /// h = 1.2 dx; studies/bench/notes.md).
+  virtual int uniform_geometry(std::size_t width, bool check, std::size_t i0, std::size_t i1,
+                               std::size_t s0, const double* x, double radius,
+                               const double* inv_h, double* gx, double* r,
+                               double* out) const = 0;
 };
 
 /// A kernel is defined by its dimensionless shape f(q) on 0 <= q < 2, its 1-D normalisation
@@ -77,8 +90,78 @@ class ShapeKernel : public Kernel {
 #endif
     batch_base(r.data(), inv_h.data(), out.data(), out.size());
   }
+  int uniform_geometry(std::size_t width, bool check, std::size_t i0, std::size_t i1,
+                       std::size_t s0, const double* x, double radius, const double* inv_h,
+                       double* gx, double* r, double* out) const override {
+    const Geometry g{i0, i1, s0, x, radius, inv_h, gx, r, out};
+    const auto pick = [&]<std::size_t B>() {
+      if (check) return r != nullptr ? geometry<B, true, true>(g) : geometry<B, true, false>(g);
+      return r != nullptr ? geometry<B, false, true>(g) : geometry<B, false, false>(g);
+    };
+    switch (width) {
+      case 1: return pick.template operator()<1>();
+      case 2: return pick.template operator()<2>();
+      case 3: return pick.template operator()<3>();
+      default: return pick.template operator()<4>();
+    }
+  }
 
  private:
+  struct Geometry {
+    std::size_t i0, i1, s0;
+    const double* x;
+    double radius;
+    const double* inv_h;
+    double *gx, *r, *out;
+  };
+  /// uniform_geometry for band width B: fixed offsets, no inner control flow (the loop
+  /// vectorises; with the window ends read from the neighbour list, AVX2 code emulated a
+  /// gather with scalar loads: a quarter of the right-hand side at N = 1e3 on a Zen 1).
+  template <std::size_t B, bool kCheck, bool kStoreR>
+  [[gnu::always_inline, gnu::optimize("no-trapping-math")]] static inline int geometry_loop(
+      std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict x,
+      double radius, const double* __restrict ip, double* __restrict gx,
+      double* __restrict rp, double* __restrict op) {
+    int stale = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      const std::size_t S = s0 + B * (i - i0);
+      if constexpr (kCheck) stale |= static_cast<int>(x[i + B + 1] - x[i] < radius);
+      gx[i] = x[i];
+#pragma GCC unroll 4
+      for (std::size_t d = 1; d <= B; ++d) {
+        const std::size_t p = S + d - 1;
+        const double rr = x[i + d] - x[i];  // m
+        if constexpr (kStoreR) rp[p] = rr;
+        const double q = rr * ip[p];  // as batch_loop
+        const double dw = Shape::adf_select(q) * (ip[p] * ip[p]);
+        op[p] = q < support ? dw : 0.0;
+      }
+    }
+    (void)radius, (void)rp;
+    return stale;
+  }
+  template <std::size_t B, bool kCheck, bool kStoreR>
+  [[gnu::optimize("no-trapping-math")]] static int geometry_base(const Geometry& g) {
+    return geometry_loop<B, kCheck, kStoreR>(g.i0, g.i1, g.s0, g.x, g.radius, g.inv_h, g.gx,
+                                              g.r, g.out);
+  }
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  template <std::size_t B, bool kCheck, bool kStoreR>
+  [[gnu::target("avx2"), gnu::optimize("no-trapping-math")]] static int geometry_avx2(
+      const Geometry& g) {
+    return geometry_loop<B, kCheck, kStoreR>(g.i0, g.i1, g.s0, g.x, g.radius, g.inv_h, g.gx,
+                                              g.r, g.out);
+  }
+#endif
+  template <std::size_t B, bool kCheck, bool kStoreR>
+  static int geometry(const Geometry& g) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2) return geometry_avx2<B, kCheck, kStoreR>(g);
+#endif
+    return geometry_base<B, kCheck, kStoreR>(g);
+  }
+
   [[gnu::always_inline, gnu::optimize("no-trapping-math")]] static inline void batch_loop(
       const double* __restrict rp, const double* __restrict ip, double* __restrict op,
       std::size_t n) {

@@ -30,6 +30,8 @@ constexpr double kEtaOverH = 0.1;
 /// Uniform runs of rebuild_active: the shortest listed, the widest band with a fast loop.
 constexpr std::size_t kMinRun = 16;
 constexpr std::size_t kMaxUniformWidth = 4;
+/// Particles per block of the fused pass (its volumes in an L1 scratch).
+constexpr std::size_t kFuseBlock = 256;
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
@@ -101,6 +103,7 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
   evaluate_ = table[sym][cor][vis];
   evaluate_elastic_ = table[sym][cor][false];
   velocity_scale_ = scene.velocity_scale();
+  store_pair_r_ = options_.gradient_correction || options_.viscosity;
 
   for (auto* a : {&L_, &norm_, &grad_, &grad_v_, &acc_visc_, &vol_, &geometry_x_}) {
     a->assign(n_, 0.0);
@@ -108,7 +111,7 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
   if (sym) sym_.assign(n_, 0.0);
   active_start_.assign(n_ + 1, 0);
   in_first_.assign(n_, 0);
-  uniform_runs_.reserve(n_ / kMinRun + 2);  // runs are kMinRun long, apart: at most this many
+  fused_volumes_.assign(kFuseBlock + 2 * kMaxUniformWidth, 0.0);
   std::fill(L_.begin(), L_.end(), 1.0);
 
   // Neighbour list on the reference positions; capacity for twice the reference pair count.
@@ -143,6 +146,8 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
   ghosts_.emplace_back(GhostSet::Side::right, rule_of(scene.right), p_.bodies.back(), nb - 1, -1,
                        scene.bodies.back().to, scene.right.prescribed_velocity());
   active_ghosts_.reserve(ghosts_.size());
+  // Runs are kMinRun long, apart: at most this many, and two more pieces per ghost set.
+  uniform_runs_.reserve(n_ / kMinRun + 2 + 2 * ghosts_.size());
 
   // Contact state from the initial positions.
   if (!bonded_ && nb > 1) {
@@ -241,15 +246,58 @@ void SphDiscretisation::rebuild_active() {
   // shape and vectorise (pair_sums_uniform). Only runs of kMinRun particles or more, of band
   // widths 1 .. 4 (h up to 2 dx), within the capacity reserved at construction (no allocation;
   // a run not listed takes the general loop, which gives the same numbers).
+  //
+  // A run is cut where the sources of the active ghosts are (the real particles a ghost set
+  // mirrors, which get the ghosts' terms after the pair sums): the pieces without such a
+  // particle are `fused` (evaluate's fused pass), the others not.
+  active_ghosts_.clear();
+  for (GhostSet& g : ghosts_) {
+    if (g.interface() < 0 || !contact_.closed(static_cast<std::size_t>(g.interface()))) {
+      active_ghosts_.push_back(&g);
+    }
+  }
+  max_band_ = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    max_band_ = std::max<std::size_t>(max_band_, active_start_[i + 1] - active_start_[i]);
+  }
   uniform_runs_.clear();
+  auto push_run = [&](std::size_t begin, std::size_t end, std::size_t width, bool fused) {
+    if (uniform_runs_.size() < uniform_runs_.capacity()) {  // else: the general loop
+      uniform_runs_.push_back({static_cast<std::uint32_t>(begin),
+                               static_cast<std::uint32_t>(end),
+                               static_cast<std::uint32_t>(width), fused});
+    }
+  };
+  // The ghost sources in [pos, end): the first one's index, and the end of the contiguous
+  // stretch of ghost sources from there (end, end if none).
+  auto next_sources = [&](std::size_t pos, std::size_t end) {
+    std::size_t lo = end, hi = end;
+    for (const GhostSet* g : active_ghosts_) {
+      const std::size_t a = std::min(g->source(0), g->source(g->count() - 1));
+      const std::size_t b = std::max(g->source(0), g->source(g->count() - 1)) + 1;
+      if (b > pos && a < end && std::max(a, pos) < lo) lo = std::max(a, pos), hi = b;
+    }
+    for (bool grew = lo < end; grew;) {  // merge touching or overlapping source ranges
+      grew = false;
+      for (const GhostSet* g : active_ghosts_) {
+        const std::size_t a = std::min(g->source(0), g->source(g->count() - 1));
+        const std::size_t b = std::max(g->source(0), g->source(g->count() - 1)) + 1;
+        if (a <= hi && b > hi) hi = b, grew = true;
+      }
+    }
+    return std::pair{lo, std::min(hi, end)};
+  };
   std::size_t run_begin = 0, run_width = 0;
   auto close_run = [&](std::size_t end) {
-    if (uniform_runs_on_ && run_width >= 1 && run_width <= kMaxUniformWidth &&
-        end - run_begin >= kMinRun &&
-        uniform_runs_.size() < uniform_runs_.capacity()) {
-      uniform_runs_.push_back({static_cast<std::uint32_t>(run_begin),
-                               static_cast<std::uint32_t>(end),
-                               static_cast<std::uint32_t>(run_width)});
+    if (!(uniform_runs_on_ && run_width >= 1 && run_width <= kMaxUniformWidth &&
+          end - run_begin >= kMinRun)) {
+      return;
+    }
+    for (std::size_t pos = run_begin; pos < end;) {
+      const auto [lo, hi] = next_sources(pos, end);
+      if (lo > pos) push_run(pos, lo, run_width, true);
+      if (lo < end) push_run(lo, hi, run_width, false);
+      pos = hi;
     }
   };
   const std::span<const std::uint32_t> ends = list_.window_ends();
@@ -267,12 +315,12 @@ void SphDiscretisation::rebuild_active() {
     }
   }
   close_run(n_);
-  active_ghosts_.clear();
-  for (GhostSet& g : ghosts_) {
-    if (g.interface() < 0 || !contact_.closed(static_cast<std::size_t>(g.interface()))) {
-      active_ghosts_.push_back(&g);
-    }
-  }
+}
+
+std::size_t SphDiscretisation::fused_particle_count() const {
+  std::size_t count = 0;
+  for (const UniformRun& run : uniform_runs_) count += run.fused ? run.end - run.begin : 0;
+  return count;
 }
 
 void SphDiscretisation::set_uniform_runs(bool on) {
@@ -342,51 +390,6 @@ int geometry_general(std::size_t i0, std::size_t i1, std::size_t n, const double
   (void)n, (void)ends, (void)radius;
   return stale;
 }
-/// The same on a uniform run of band width B (pair (i, i + d) at s0 + B (i - i0) + d - 1),
-/// where the first particle past i's window is i + B + 1 < n (rebuild_active makes it part of
-/// the definition of a run): a loop with fixed offsets and no inner control flow, which
-/// vectorises. (With the window ends read from the list, AVX2 code emulated a gather of
-/// x[ends[i]] with scalar loads and lane-crossing permutes: a quarter of the SPH right-hand
-/// side at N = 1e3 on a Zen 1, perf.)
-template <std::size_t B, bool kCheck>
-[[gnu::always_inline]] inline int geometry_uniform_body(std::size_t i0, std::size_t i1,
-                                                        std::size_t s0,
-                                                        const double* __restrict x,
-                                                        double radius, double* __restrict gx,
-                                                        double* __restrict r) {
-  int stale = 0;
-  for (std::size_t i = i0; i < i1; ++i) {
-    const std::size_t S = s0 + B * (i - i0);
-    if constexpr (kCheck) stale |= static_cast<int>(x[i + B + 1] - x[i] < radius);
-    gx[i] = x[i];
-#pragma GCC unroll 4
-    for (std::size_t d = 1; d <= B; ++d) r[S + d - 1] = x[i + d] - x[i];
-  }
-  (void)radius;
-  return stale;
-}
-template <std::size_t B, bool kCheck>
-int geometry_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, const double* x,
-                          double radius, double* gx, double* r) {
-  return geometry_uniform_body<B, kCheck>(i0, i1, s0, x, radius, gx, r);
-}
-#ifdef FCTLAB_SPH_X86
-template <std::size_t B, bool kCheck>
-[[gnu::target("avx2")]] int geometry_uniform_avx2(std::size_t i0, std::size_t i1,
-                                                  std::size_t s0, const double* x,
-                                                  double radius, double* gx, double* r) {
-  return geometry_uniform_body<B, kCheck>(i0, i1, s0, x, radius, gx, r);
-}
-#endif
-template <std::size_t B, bool kCheck>
-int geometry_uniform(std::size_t i0, std::size_t i1, std::size_t s0, const double* x,
-                     double radius, double* gx, double* r) {
-#ifdef FCTLAB_SPH_X86
-  if (use_avx2()) return geometry_uniform_avx2<B, kCheck>(i0, i1, s0, x, radius, gx, r);
-#endif
-  return geometry_uniform_base<B, kCheck>(i0, i1, s0, x, radius, gx, r);
-}
-
 /// V_i = m_i / rho_i (m).
 [[gnu::always_inline]] inline void volumes_body(std::size_t n, const double* __restrict m,
                                                 const double* __restrict rho,
@@ -531,6 +534,37 @@ double pair_sums_body(std::size_t i0, std::size_t i1, const std::uint32_t* __res
   return mu_max;
 }
 
+/// The two sums of particle i on a uniform run of band width B, pairs of i from pair index S =
+/// start[i]; the volume of particle k is vol[k - shift] (shift: the offset of a block scratch).
+/// The per-particle helpers take plain pointers: inlined into loops whose parameters are
+/// __restrict, their accesses then belong to those; with __restrict of their own, GCC 12 saw
+/// two unrelated sets of restricted pointers and no longer vectorised the fused loop.
+template <std::size_t B, bool kKick, bool kDrift>
+[[gnu::always_inline]] inline void uniform_sums_at(std::size_t i, std::size_t S,
+                                                   const double* pw,
+                                                   const double* vol,
+                                                   std::size_t shift,
+                                                   const double* sp,
+                                                   const double* vp, double& gi,
+                                                   double& di) {
+  gi = 0.0, di = 0.0;
+#pragma GCC unroll 4
+  for (std::size_t d = B; d >= 1; --d) {  // pairs (k, i), k = i - d ascending
+    const std::size_t k = i - d;
+    const double w = pw[S - (B - 1) * d - 1];
+    if constexpr (kKick) gi += vol[k - shift] * (-(sp[i] - sp[k]) * w);  // paper eqs. 1, 3
+    if constexpr (kDrift) di += vol[k - shift] * (-(vp[i] - vp[k]) * w);  // paper eq. 1
+  }
+#pragma GCC unroll 4
+  for (std::size_t d = 1; d <= B; ++d) {  // pairs (i, j), j = i + d
+    const std::size_t j = i + d;
+    const double w = pw[S + d - 1];
+    if constexpr (kKick) gi += vol[j - shift] * (-(sp[j] - sp[i]) * w);
+    if constexpr (kDrift) di += vol[j - shift] * (-(vp[j] - vp[i]) * w);
+  }
+  (void)sp, (void)vp;
+}
+
 /// The difference form's pair sums (no viscosity) on a uniform run [i0, i1) of band width B
 /// (rebuild_active): the terms and their order of pair_sums_body, at fixed offsets, so that
 /// the loop over i vectorises (the pair (i - d, i) at start[i] - (B - 1) d - 1, (i, i + d) at
@@ -544,27 +578,13 @@ template <std::size_t B, bool kKick, bool kDrift>
     const double* __restrict vol, const double* __restrict sp, const double* __restrict vp,
     double* __restrict gr, double* __restrict gv) {
   for (std::size_t i = i0; i < i1; ++i) {
-    const std::size_t S = s0 + B * (i - i0);
-    double gi = 0.0, di = 0.0;
-#pragma GCC unroll 4
-    for (std::size_t d = B; d >= 1; --d) {  // pairs (k, i), k = i - d ascending
-      const std::size_t k = i - d;
-      const double w = pw[S - (B - 1) * d - 1];
-      if constexpr (kKick) gi += vol[k] * (-(sp[i] - sp[k]) * w);  // paper eqs. 1, 3
-      if constexpr (kDrift) di += vol[k] * (-(vp[i] - vp[k]) * w);  // paper eq. 1
-    }
-#pragma GCC unroll 4
-    for (std::size_t d = 1; d <= B; ++d) {  // pairs (i, j), j = i + d
-      const std::size_t j = i + d;
-      const double w = pw[S + d - 1];
-      if constexpr (kKick) gi += vol[j] * (-(sp[j] - sp[i]) * w);
-      if constexpr (kDrift) di += vol[j] * (-(vp[j] - vp[i]) * w);
-    }
+    double gi, di;
+    uniform_sums_at<B, kKick, kDrift>(i, s0 + B * (i - i0), pw, vol, 0, sp, vp, gi, di);
     if constexpr (kKick) gr[i] = gi;
     if constexpr (kDrift) gv[i] = di;
     (void)gi, (void)di;
   }
-  (void)sp, (void)vp, (void)gr, (void)gv;
+  (void)gr, (void)gv;
 }
 template <std::size_t B, bool kKick, bool kDrift>
 void pair_sums_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, const PairSums& p) {
@@ -586,35 +606,6 @@ void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
   pair_sums_uniform_base<B, kKick, kDrift>(i0, i1, s0, p);
 }
 
-/// All pair sums: the uniform runs by pair_sums_uniform (difference form without viscosity),
-/// the particles between them, and everything else, by pair_sums_body.
-template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
-double pair_sums(const PairSums& p, std::span<const UniformRun> runs) {
-  auto general = [&p](std::size_t i0, std::size_t i1) {
-    return pair_sums_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
-        i0, i1, p.start, p.first, p.r, p.w, p.h, p.vol, p.s, p.v, p.rho, p.m, p.c, p.sr2, p.L,
-        p.alpha, p.beta, p.grad, p.grad_v, p.acc_visc);
-  };
-  if constexpr (kSymmetric || kViscous) {
-    (void)runs;
-    return general(0, p.n);
-  } else {
-    std::size_t i = 0;
-    for (const UniformRun& run : runs) {
-      general(i, run.begin);
-      switch (run.width) {
-        case 1: pair_sums_uniform<1, kKick, kDrift>(run.begin, run.end, p); break;
-        case 2: pair_sums_uniform<2, kKick, kDrift>(run.begin, run.end, p); break;
-        case 3: pair_sums_uniform<3, kKick, kDrift>(run.begin, run.end, p); break;
-        default: pair_sums_uniform<4, kKick, kDrift>(run.begin, run.end, p); break;
-      }
-      i = run.end;
-    }
-    general(i, p.n);
-    return 0.0;
-  }
-}
-
 /// Inputs and outputs of the derivative pass.
 struct Derivatives {
   std::size_t n = 0;
@@ -628,50 +619,155 @@ struct Derivatives {
 ///          viscous acceleration;
 ///   drift  dx/dt = v, dsigma/dt = M (rho0/rho) dv/dx, drho/dt = -rho dv/dx, dv/dx = L grad_v.
 template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+[[gnu::always_inline]] inline void derivatives_at(
+    std::size_t i, double gri, double gvi, const double* av,
+    const double* L, const double* vp, const double* rh,
+    const double* M, const double* r0, double* dx,
+    double* dv, double* ds, double* dr) {
+  const double Li = kCorrected ? L[i] : 1.0;
+  // 1 / rho_i (m^3/kg), one division for both uses (two were an eighth of the right-hand
+  // side at N = 1e3 on a Zen 1, perf).
+  const double inv_rho = (kKick && !kSymmetric) || kDrift ? 1.0 / rh[i] : 0.0;
+  if constexpr (kKick) {
+    double acc = kSymmetric ? gri : Li * gri * inv_rho;  // m/s^2
+    if constexpr (kViscous) acc += av[i];
+    dv[i] = acc;
+  }
+  if constexpr (kDrift) {
+    const double dvdx = Li * gvi;              // 1/s
+    dx[i] = vp[i];                             // m/s
+    ds[i] = M[i] * (r0[i] * inv_rho) * dvdx;   // Pa/s
+    dr[i] = -rh[i] * dvdx;                     // kg/(m^3 s)
+  }
+  (void)gri, (void)gvi, (void)av, (void)L, (void)vp, (void)M, (void)r0;
+  (void)dx, (void)dv, (void)ds, (void)dr;
+}
+/// Particles [i0, i1).
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
 [[gnu::always_inline]] inline void derivatives_body(
-    std::size_t n, const double* __restrict gr, const double* __restrict gv,
+    std::size_t i0, std::size_t i1, const double* __restrict gr, const double* __restrict gv,
     const double* __restrict av, const double* __restrict L, const double* __restrict vp,
     const double* __restrict rh, const double* __restrict M, const double* __restrict r0,
     double* __restrict dx, double* __restrict dv, double* __restrict ds,
     double* __restrict dr) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const double Li = kCorrected ? L[i] : 1.0;
-    // 1 / rho_i (m^3/kg), one division for both uses (two were an eighth of the right-hand
-    // side at N = 1e3 on a Zen 1, perf).
-    const double inv_rho = (kKick && !kSymmetric) || kDrift ? 1.0 / rh[i] : 0.0;
-    if constexpr (kKick) {
-      double acc = kSymmetric ? gr[i] : Li * gr[i] * inv_rho;  // m/s^2
-      if constexpr (kViscous) acc += av[i];
-      dv[i] = acc;
-    }
-    if constexpr (kDrift) {
-      const double dvdx = Li * gv[i];            // 1/s
-      dx[i] = vp[i];                             // m/s
-      ds[i] = M[i] * (r0[i] * inv_rho) * dvdx;   // Pa/s
-      dr[i] = -rh[i] * dvdx;                     // kg/(m^3 s)
+  for (std::size_t i = i0; i < i1; ++i) {
+    derivatives_at<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+        i, kKick ? gr[i] : 0.0, kDrift ? gv[i] : 0.0, av, L, vp, rh, M, r0, dx, dv, ds, dr);
+  }
+}
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+void derivatives_base(const Derivatives& d, std::size_t i0, std::size_t i1) {
+  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+      i0, i1, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
+}
+#ifdef FCTLAB_SPH_X86
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+[[gnu::target("avx2")]] void derivatives_avx2(const Derivatives& d, std::size_t i0,
+                                            std::size_t i1) {
+  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+      i0, i1, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
+}
+#endif
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+void derivatives(const Derivatives& d, std::size_t i0, std::size_t i1) {
+#ifdef FCTLAB_SPH_X86
+  if (use_avx2()) {
+    return derivatives_avx2<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d, i0, i1);
+  }
+#endif
+  derivatives_base<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d, i0, i1);
+}
+
+/// The fused pass of a uniform run [i0, i1) of band width B whose particles are no ghost's
+/// source (rebuild_active), difference form without viscosity or correction: by blocks of
+/// kFuseBlock particles, the volumes V_k = m_k / rho_k of the block and its B neighbours on
+/// either side into an L1 scratch, then per particle its two pair sums (uniform_sums_at) and
+/// its derivatives (derivatives_at) from registers. The same expressions in the same order as
+/// the three passes volumes, pair_sums_uniform and derivatives: bitwise the same numbers
+/// (tests/test_sph.cpp compares them), without V, grad and grad_v going through memory (at
+/// N = 1e5 the arrays of those passes outgrow the 8 MiB L3 of the Zen 1 bench machine).
+template <std::size_t B, bool kKick, bool kDrift>
+[[gnu::always_inline]] inline void fused_uniform_body(
+    std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
+    const double* __restrict m, const double* __restrict rh, const double* __restrict sp,
+    const double* __restrict vp, const double* __restrict M, const double* __restrict r0,
+    double* __restrict dx, double* __restrict dv, double* __restrict ds, double* __restrict dr,
+    double* __restrict scratch) {
+  for (std::size_t b0 = i0; b0 < i1; b0 += kFuseBlock) {
+    const std::size_t b1 = std::min(b0 + kFuseBlock, i1), shift = b0 - B;
+    for (std::size_t k = shift; k < b1 + B; ++k) scratch[k - shift] = m[k] / rh[k];  // m
+    for (std::size_t i = b0; i < b1; ++i) {
+      double gi, di;
+      uniform_sums_at<B, kKick, kDrift>(i, s0 + B * (i - i0), pw, scratch, shift, sp, vp, gi,
+                                        di);
+      derivatives_at<false, false, false, kKick, kDrift>(i, gi, di, nullptr, nullptr, vp, rh, M,
+                                                         r0, dx, dv, ds, dr);
     }
   }
-  (void)gr, (void)gv, (void)av, (void)L, (void)vp, (void)M, (void)r0;
-  (void)dx, (void)dv, (void)ds, (void)dr;
 }
-template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
-void derivatives_base(const Derivatives& d) {
-  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
-      d.n, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
+template <std::size_t B, bool kKick, bool kDrift>
+void fused_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, const PairSums& p,
+                        const Derivatives& d, double* scratch) {
+  fused_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0, d.dx,
+                                       d.dv, d.ds, d.drho, scratch);
 }
 #ifdef FCTLAB_SPH_X86
-template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
-[[gnu::target("avx2")]] void derivatives_avx2(const Derivatives& d) {
-  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
-      d.n, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
+template <std::size_t B, bool kKick, bool kDrift>
+[[gnu::target("avx2")]] void fused_uniform_avx2(std::size_t i0, std::size_t i1, std::size_t s0,
+                                                const PairSums& p, const Derivatives& d,
+                                                double* scratch) {
+  fused_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0, d.dx,
+                                       d.dv, d.ds, d.drho, scratch);
 }
 #endif
-template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
-void derivatives(const Derivatives& d) {
+template <std::size_t B, bool kKick, bool kDrift>
+void fused_uniform(std::size_t i0, std::size_t i1, const PairSums& p, const Derivatives& d,
+                   double* scratch) {
+  const std::size_t s0 = p.start[i0];
 #ifdef FCTLAB_SPH_X86
-  if (use_avx2()) return derivatives_avx2<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d);
+  if (use_avx2()) return fused_uniform_avx2<B, kKick, kDrift>(i0, i1, s0, p, d, scratch);
 #endif
-  derivatives_base<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d);
+  fused_uniform_base<B, kKick, kDrift>(i0, i1, s0, p, d, scratch);
+}
+
+/// All pair sums: the uniform runs by pair_sums_uniform (difference form without viscosity),
+/// the particles between them, and everything else, by pair_sums_body. With d and scratch
+/// (difference form without viscosity or correction), the fused runs take the fused pass
+/// instead, which writes their derivatives too; the caller leaves them out of its volumes and
+/// derivative passes.
+template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
+double pair_sums(const PairSums& p, std::span<const UniformRun> runs,
+                 const Derivatives* d = nullptr, double* scratch = nullptr) {
+  auto general = [&p](std::size_t i0, std::size_t i1) {
+    return pair_sums_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+        i0, i1, p.start, p.first, p.r, p.w, p.h, p.vol, p.s, p.v, p.rho, p.m, p.c, p.sr2, p.L,
+        p.alpha, p.beta, p.grad, p.grad_v, p.acc_visc);
+  };
+  if constexpr (kSymmetric || kViscous) {
+    (void)runs, (void)d, (void)scratch;
+    return general(0, p.n);
+  } else {
+    const auto uniform = [&]<std::size_t B>(const UniformRun& run) {
+      if (!kCorrected && d != nullptr && run.fused) {
+        fused_uniform<B, kKick, kDrift>(run.begin, run.end, p, *d, scratch);
+      } else {
+        pair_sums_uniform<B, kKick, kDrift>(run.begin, run.end, p);
+      }
+    };
+    std::size_t i = 0;
+    for (const UniformRun& run : runs) {
+      general(i, run.begin);
+      switch (run.width) {
+        case 1: uniform.template operator()<1>(run); break;
+        case 2: uniform.template operator()<2>(run); break;
+        case 3: uniform.template operator()<3>(run); break;
+        default: uniform.template operator()<4>(run); break;
+      }
+      i = run.end;
+    }
+    general(i, p.n);
+    return 0.0;
+  }
 }
 
 }  // namespace
@@ -683,8 +779,11 @@ void SphDiscretisation::update_geometry(std::span<const double> x) {
   // the positions for the reuse test of evaluate(), the pair distances; by uniform runs
   // (rebuild_active), where the pass vectorises: it went from 17-31 % of the right-hand
   // side (N = 1e5, perf; scalar) to 17 %, about 1 ns per particle. Two passes (the test,
-  // then the distances) were slower at N >= 1e5. A stale list is rebuilt and the pass
-  // repeated on the new pairs (rare: kSkin).
+  // then the distances) were slower at N >= 1e5. On the uniform runs the pass also computes
+  // the kernel derivatives (Kernel::uniform_geometry), and stores the distances only when the
+  // correction or the viscosity read them: BM_SphRhs at N = 1e5 and 1e6 fell by about 30 %
+  // with this and the fused pass of evaluate() (studies/bench/notes.md). A stale list is
+  // rebuilt and the pass repeated on the new pairs (rare: kSkin).
   auto pass = [&]<bool kCheck>() {
     const std::size_t n = n_;
     const double* xp = x.data();
@@ -697,24 +796,9 @@ void SphDiscretisation::update_geometry(std::span<const double> x) {
     std::size_t i = 0;
     for (const UniformRun& run : uniform_runs_) {
       stale |= geometry_general<kCheck>(i, run.begin, n, xp, ends, radius, start, gx, r);
-      const std::size_t s0 = start[run.begin];
-      const auto uniform = [&]<std::size_t B>() {
-        return geometry_uniform<B, kCheck>(run.begin, run.end, s0, xp, radius, gx, r);
-      };
-      switch (run.width) {
-        case 1:
-          stale |= uniform.template operator()<1>();
-          break;
-        case 2:
-          stale |= uniform.template operator()<2>();
-          break;
-        case 3:
-          stale |= uniform.template operator()<3>();
-          break;
-        default:
-          stale |= uniform.template operator()<4>();
-          break;
-      }
+      stale |= kernel_->uniform_geometry(run.width, kCheck, run.begin, run.end,
+                                         start[run.begin], xp, radius, active_inv_h_.data(), gx,
+                                         store_pair_r_ ? r : nullptr, pair_dw_.data());
       i = run.end;
     }
     stale |= geometry_general<kCheck>(i, n, n, xp, ends, radius, start, gx, r);
@@ -725,9 +809,22 @@ void SphDiscretisation::update_geometry(std::span<const double> x) {
     rebuild_active();  // new pairs, new runs; may grow pair_r_
     pass.template operator()<false>();
   }
-  const std::size_t np = active_.size();
-  kernel_->dW_batch(std::span(pair_r_).first(np), std::span(active_inv_h_).first(np),
-                    std::span(pair_dw_).first(np));
+  // The kernel derivatives of the pairs outside the runs (the runs have theirs).
+  const std::uint32_t* start = active_start_.data();
+  const auto batch = [&](std::size_t i0, std::size_t i1) {
+    const std::size_t q0 = start[i0], q1 = start[i1];
+    if (q1 > q0) {
+      kernel_->dW_batch(std::span(pair_r_).subspan(q0, q1 - q0),
+                        std::span(active_inv_h_).subspan(q0, q1 - q0),
+                        std::span(pair_dw_).subspan(q0, q1 - q0));
+    }
+  };
+  std::size_t i = 0;
+  for (const UniformRun& run : uniform_runs_) {
+    batch(i, run.begin);
+    i = run.end;
+  }
+  batch(i, n_);
   geometry_valid_ = true;
 }
 
@@ -752,8 +849,28 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
     update_geometry(x);
   }
   for (GhostSet* g : active_ghosts_) g->update(t, x, v, s, rho, m);
-  // Volumes V_i = m_i / rho_i (m), once per particle instead of twice per pair.
-  volumes(n, m.data(), rho.data(), vol_.data());
+  // The difference form without viscosity or correction takes the fused pass on the fused
+  // runs (pair_sums): their volumes, pair sums and derivatives are not stored, so the passes
+  // of this function leave out those particles (skip: each fused run's interior, shrunk by
+  // `margin` particles at both ends).
+  constexpr bool kFused = !kSymmetric && !kCorrected && !kViscous;
+  const auto outside_fused = [this](std::size_t margin, auto&& pass) {
+    std::size_t i = 0;
+    if constexpr (kFused) {
+      for (const UniformRun& run : uniform_runs_) {
+        if (run.fused && run.end - run.begin > 2 * margin) {
+          pass(i, run.begin + margin);
+          i = run.end - margin;
+        }
+      }
+    }
+    pass(i, n_);
+  };
+  // Volumes V_i = m_i / rho_i (m), once per particle instead of twice per pair; those of a
+  // fused run's particles are read by other particles only within max_band_ of its ends.
+  outside_fused(max_band_, [&](std::size_t i0, std::size_t i1) {
+    volumes(i1 - i0, m.data() + i0, rho.data() + i0, vol_.data() + i0);
+  });
   const double* __restrict vol = vol_.data();
   for (GhostSet* g : active_ghosts_) {
     const int c = g->count();
@@ -835,13 +952,31 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
   ps.grad = grad_.data();
   ps.grad_v = grad_v_.data();
   ps.acc_visc = acc_visc_.data();
+  Derivatives dd;
+  dd.n = n;
+  dd.grad = grad_.data();
+  dd.grad_v = grad_v_.data();
+  dd.acc_visc = acc_visc_.data();
+  dd.L = L_.data();
+  dd.v = v.data();
+  dd.rho = rho.data();
+  dd.M = p_.modulus.data();
+  dd.rho0 = p_.rho0.data();
+  dd.dx = dydt.data();
+  dd.dv = dydt.data() + n;
+  dd.ds = dydt.data() + 2 * n;
+  dd.drho = dydt.data() + 3 * n;
+  const Derivatives* fused = kFused ? &dd : nullptr;
+  double* scratch = fused_volumes_.data();
   double mu_max = 0;
   if (kick && drift) {
-    mu_max = pair_sums<kSymmetric, kCorrected, kViscous, true, true>(ps, uniform_runs_);
+    mu_max = pair_sums<kSymmetric, kCorrected, kViscous, true, true>(ps, uniform_runs_, fused,
+                                                                      scratch);
   } else if (kick) {
-    mu_max = pair_sums<kSymmetric, kCorrected, kViscous, true, false>(ps, uniform_runs_);
+    mu_max = pair_sums<kSymmetric, kCorrected, kViscous, true, false>(ps, uniform_runs_, fused,
+                                                                       scratch);
   } else if (drift) {
-    pair_sums<kSymmetric, kCorrected, kViscous, false, true>(ps, uniform_runs_);
+    pair_sums<kSymmetric, kCorrected, kViscous, false, true>(ps, uniform_runs_, fused, scratch);
   }
 
   // 4. Kick: the ghosts' terms, the wall force.
@@ -919,28 +1054,17 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
     }
   }
 
-  // 6. The derivatives (kick: dv/dt; drift: dx/dt, dsigma/dt, drho/dt), one pass.
-  Derivatives dd;
-  dd.n = n;
-  dd.grad = grad_.data();
-  dd.grad_v = grad_v_.data();
-  dd.acc_visc = acc_visc_.data();
-  dd.L = L_.data();
-  dd.v = v.data();
-  dd.rho = rho.data();
-  dd.M = p_.modulus.data();
-  dd.rho0 = p_.rho0.data();
-  dd.dx = dydt.data();
-  dd.dv = dydt.data() + n;
-  dd.ds = dydt.data() + 2 * n;
-  dd.drho = dydt.data() + 3 * n;
-  if (kick && drift) {
-    derivatives<kSymmetric, kCorrected, kViscous, true, true>(dd);
-  } else if (kick) {
-    derivatives<kSymmetric, kCorrected, kViscous, true, false>(dd);
-  } else if (drift) {
-    derivatives<kSymmetric, kCorrected, kViscous, false, true>(dd);
-  }
+  // 6. The derivatives (kick: dv/dt; drift: dx/dt, dsigma/dt, drho/dt), one pass (the fused
+  // runs have theirs).
+  outside_fused(0, [&](std::size_t i0, std::size_t i1) {
+    if (kick && drift) {
+      derivatives<kSymmetric, kCorrected, kViscous, true, true>(dd, i0, i1);
+    } else if (kick) {
+      derivatives<kSymmetric, kCorrected, kViscous, true, false>(dd, i0, i1);
+    } else if (drift) {
+      derivatives<kSymmetric, kCorrected, kViscous, false, true>(dd, i0, i1);
+    }
+  });
 }
 
 void SphDiscretisation::rhs(double t, std::span<const double> y, std::span<double> dydt) {

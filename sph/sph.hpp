@@ -72,8 +72,11 @@ struct SphOptions {
 };
 
 /// A run of particles with uniform neighbour bands (SphDiscretisation::rebuild_active).
+/// `fused`: no particle of the run is the source of a ghost, so that (difference form, no
+/// viscosity, no correction) its volumes, pair sums and derivatives are one blocked pass.
 struct UniformRun {
   std::uint32_t begin = 0, end = 0, width = 0;
+  bool fused = false;
 };
 
 class SphDiscretisation final : public Discretisation {
@@ -124,6 +127,9 @@ class SphDiscretisation final : public Discretisation {
   /// (tests/test_sph.cpp compares the bits); for tests and timing.
   void set_uniform_runs(bool on);
   std::size_t uniform_run_count() const { return uniform_runs_.size(); }
+  std::span<const UniformRun> uniform_runs() const { return uniform_runs_; }
+  /// Particles of the uniform runs that take the fused pass (no ghost sources among them).
+  std::size_t fused_particle_count() const;
 
  private:
   using Evaluator = void (SphDiscretisation::*)(double, std::span<const double>,
@@ -158,7 +164,12 @@ class SphDiscretisation final : public Discretisation {
   /// predecessors of the same band (rebuild_active): the pair sums' vectorised loop.
   std::vector<UniformRun> uniform_runs_;
   bool uniform_runs_on_ = true;  ///< set_uniform_runs
+  std::size_t max_band_ = 0;     ///< largest |i - j| of an active pair (rebuild_active)
+  std::vector<double> fused_volumes_;  ///< block scratch of the fused pass (V_i, m)
   std::vector<double> active_h_, active_inv_h_, pair_r_, pair_dw_;
+  /// pair_r_ of the runs' pairs is read only by the correction and the viscosity; without
+  /// them the runs' geometry does not store it
+  bool store_pair_r_ = true;
   std::vector<GhostSet> ghosts_;
   std::vector<GhostSet*> active_ghosts_;
   Contact contact_;

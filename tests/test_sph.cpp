@@ -276,6 +276,7 @@ TEST(Sph, UniformRunLoopsGiveTheBitsOfTheGeneralLoop) {
        {std::vector<std::string>{}, {"method.sph.gradient_correction=true"},
         {"method.stabilisation=fct", "method.sph.gradient_correction=true"},
         {"method.stabilisation=fct", "method.spacing=0.25e-3", "method.sph.h_over_dx=1.9"},
+        {"method.stabilisation=fct", "method.spacing=0.25e-3", "method.sph.h_over_dx=2"},
         {"method.stabilisation=viscosity"}}) {
     SCOPED_TRACE(o.empty() ? std::string("pure") : o.front() + (o.size() > 1 ? " ..." : ""));
     auto fast = build(o);
@@ -290,10 +291,46 @@ TEST(Sph, UniformRunLoopsGiveTheBitsOfTheGeneralLoop) {
     fast->d->rhs(6e-6, y, f1);
     general->d->rhs(6e-6, y, f2);
     EXPECT_TRUE(same(f1, f2));
-    fast->d->rhs_part(6e-6, y, f1, Discretisation::Part::kick);
-    general->d->rhs_part(6e-6, y, f2, Discretisation::Part::kick);
-    EXPECT_TRUE(same(f1, f2));
+    for (const auto part : {Discretisation::Part::kick, Discretisation::Part::drift}) {
+      fast->d->rhs_part(6e-6, y, f1, part);
+      general->d->rhs_part(6e-6, y, f2, part);
+      EXPECT_TRUE(same(f1, f2));
+    }
+    {  // The face particle at three times its density: the free surface (half its volume
+       // m / rho beyond it) closer, so that the ghosts reach further in, to particles of the
+       // runs among the ghost sources (at h = 1.2 dx: particle 2, at 2.33 dx from the ghost
+       // of particle 0, inside the support 2.4 dx; at the reference density 3 dx).
+      std::vector<double> yc = y;
+      yc[3 * fast->sph->particles().size()] *= 3.0;
+      fast->d->rhs(6e-6, yc, f1);
+      general->d->rhs(6e-6, yc, f2);
+      EXPECT_TRUE(same(f1, f2));
+    }
     EXPECT_GT(fast->sph->uniform_run_count(), 0u);  // the fast loops really ran
+    // The difference form without viscosity or correction takes the fused pass on the runs'
+    // particles that no ghost mirrors (at h >= 1.9 dx runs begin among a face's ghost sources).
+    bool fused = true;
+    for (const std::string& set : o) {
+      fused = fused && set != "method.sph.gradient_correction=true" &&
+              set != "method.stabilisation=viscosity";
+    }
+    if (fused) {
+      EXPECT_GT(fast->sph->fused_particle_count(), fast->sph->particles().size() / 2);
+    }
+    // No particle of a fused run is the source of an outer end's ghosts (always active).
+    bool cut = false;
+    for (const sph::UniformRun& run : fast->sph->uniform_runs()) {
+      cut = cut || !run.fused;
+      for (const sph::GhostSet& g : fast->sph->ghost_sets()) {
+        if (g.interface() >= 0 || !run.fused) continue;
+        for (int k = 0; k < g.count(); ++k) {
+          EXPECT_FALSE(g.source(k) >= run.begin && g.source(k) < run.end) << g.source(k);
+        }
+      }
+    }
+    if (!o.empty() && o.back() == "method.sph.h_over_dx=2") {
+      EXPECT_TRUE(cut);
+    }
     fast->integrator->advance_to(28e-6, nullptr);
     general->integrator->advance_to(28e-6, nullptr);
     EXPECT_TRUE(same(fast->integrator->state(), general->integrator->state()));
