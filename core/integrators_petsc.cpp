@@ -4,9 +4,11 @@
 #include "core/integrators_petsc.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <petscts.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <tuple>
 #include <cstdlib>
@@ -207,6 +209,7 @@ class PetscIntegrator final : public Integrator {
       call(TSAdaptSetType(adapt, TSADAPTNONE), "TSAdaptSetType");
     }
     refine_properties();
+    check_options_used();
   }
 
   void advance_to(double t_target, StepObserver* observer) override {
@@ -264,6 +267,27 @@ class PetscIntegrator final : public Integrator {
     if (code)
       throw InputError(fmt::format("{}: PETSc rejects the options '{}': {}", where_, options_,
                                    petsc_message(code)));
+  }
+
+  /// Every option of the user's string must have been read: the TS, its adaptor and its
+  /// nonlinear and linear solvers read theirs in TSSetFromOptions, and PETSc ignores the rest
+  /// silently (a misspelt option, or one of another type, as -ts_rk_type with -ts_type ssp).
+  void check_options_used() const {
+    std::vector<std::string> unused;
+    for (const std::string& w : tokens(options_)) {
+      if (w.size() < 2 || w[0] != '-' || !std::isalpha(static_cast<unsigned char>(w[1]))) {
+        continue;  // a value
+      }
+      PetscBool used = PETSC_FALSE;
+      call(PetscOptionsUsed(opts_, w.c_str() + 1, &used), "PetscOptionsUsed");  // no dash
+      if (!used) unused.push_back(w);
+    }
+    if (!unused.empty()) {
+      throw InputError(fmt::format(
+          "{}: PETSc did not read the option{} {} of '{}' (unknown to this PETSc, or not one of "
+          "-ts_type {} or its solvers)",
+          where_, unused.size() > 1 ? "s" : "", fmt::join(unused, ", "), options_, type_));
+    }
   }
 
   void validate_type() const {

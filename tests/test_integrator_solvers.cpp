@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <utility>
 
 #include "core/errors.hpp"
 #include "core/integrator.hpp"
@@ -268,6 +269,25 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("9zz"), std::string::npos) << e.what();
   }
+  // PETSc ignores options nobody reads: a misspelt one, or one of another -ts_type, is refused
+  // by name; the solvers' options of an implicit type are read, and pass.
+  const std::pair<const char*, const char*> refused[] = {
+      {"-ts_type rk -ts_rk_typ 4", "option -ts_rk_typ of"},
+      {"-ts_type ssp -ts_rk_type 4", "option -ts_rk_type of"}};
+  for (const auto& [bad, named] : refused) {
+    SCOPED_TRACE(bad);
+    try {
+      auto integ = build("petsc", 0.5, fmt::format("{{options: '{}'}}", bad));
+      integ->init(grid, 0.0, y0);
+      FAIL();
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(named), std::string::npos) << m;
+      EXPECT_NE(m.find("did not read"), std::string::npos) << m;
+    }
+  }
+  auto implicit = build("petsc", 0.5, "{options: '-ts_type beuler -snes_rtol 1e-8 -ksp_rtol 1e-6'}");
+  EXPECT_NO_THROW(implicit->init(grid, 0.0, y0));
 }
 
 TEST(IntegratorErrors, SolverFailuresAreNumericalErrorsWithTimeAndFlag) {
