@@ -350,8 +350,8 @@ void SphDiscretisation::initial_state(std::span<double> y) const {
 // the operator's members GCC could not prove that their stores leave the captured pointers
 // alone, and ran them scalar (the derivative pass, 2 divisions per particle, was a fifth of
 // the right-hand side at N = 1e5, measured with perf). Those that vectorise (the volumes, the
-// geometry and the pair sums of uniform runs, the derivatives) are compiled for the x86-64
-// baseline and for AVX2 (4-wide, divisions too; no FMA, so the same rounding, as
+// pair sums of uniform runs and their fused pass, the derivatives; the runs' geometry is the
+// kernel's, Kernel::uniform_geometry) are compiled for the x86-64 baseline and for AVX2 (4-wide, divisions too; no FMA, so the same rounding, as
 // sph/kernel.hpp and limiters/fct.cpp), chosen at run time: bitwise the same numbers.
 // Memory: in_first_, grad_v_ and the runs add about 13 B per particle (BM_MemorySph 639 ->
 // 652 B per particle at N = 1e6); the symmetric form's sym_ 8 B more.
