@@ -606,9 +606,8 @@ void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
   pair_sums_uniform_base<B, kKick, kDrift>(i0, i1, s0, p);
 }
 
-/// Inputs and outputs of the derivative pass.
+/// Inputs and outputs of the derivative pass (over particle ranges: derivatives(d, i0, i1)).
 struct Derivatives {
-  std::size_t n = 0;
   const double *grad = nullptr, *grad_v = nullptr, *acc_visc = nullptr, *L = nullptr;
   const double *v = nullptr, *rho = nullptr, *M = nullptr, *rho0 = nullptr;
   double *dx = nullptr, *dv = nullptr, *ds = nullptr, *drho = nullptr;
@@ -953,7 +952,6 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
   ps.grad_v = grad_v_.data();
   ps.acc_visc = acc_visc_.data();
   Derivatives dd;
-  dd.n = n;
   dd.grad = grad_.data();
   dd.grad_v = grad_v_.data();
   dd.acc_visc = acc_visc_.data();

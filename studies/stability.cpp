@@ -374,9 +374,10 @@ std::string report(const std::string& name, const std::string& description, cons
   md += fmt::format(
       "**The stability test.** A run of N wave transits (default N = {}; one transit = the sum "
       "over bodies of length / wave speed) at Courant number C is stable when it completes (no "
-      "non-finite value; the run loop's instability detection, total energy above twice the largest "
-      "exact energy so far checked every 16 steps, does not fire; no other numerical failure such as a "
-      "nonlinear solver that does not converge) and its total energy at the end has not grown by "
+      "non-finite value; the run loop's instability detection, total energy above twice the "
+      "largest exact energy so far checked every 16 steps, does not fire; no other numerical "
+      "failure such as a nonlinear solver that does not converge) and its total energy at the "
+      "end has not grown by "
       "more than {} % of the initial energy. The Courant number is relative to each "
       "discretisation's stable step estimate (`max_stable_dt`, which includes the viscous limit "
       "where artificial viscosity is on).\n\n"

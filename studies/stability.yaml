@@ -8,7 +8,7 @@
 # The stability test: a run of N wave transits (test.transits = 3 unless the case says
 # otherwise; one transit = the sum over bodies of length / wave speed) is STABLE when it
 # completes (no non-finite value; the run loop's instability detection, total energy above
-# twice the exact energy, does not fire; no other numerical failure, e.g. a Newton iteration
+# twice the largest exact energy so far, does not fire; no other numerical failure, e.g. a Newton iteration
 # that does not converge) and its total energy has not grown by more than 1 %
 # (test.energy_growth). The Courant number is relative to each discretisation's stable step
 # estimate (max_stable_dt; with artificial viscosity it includes the viscous limit).
