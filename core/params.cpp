@@ -405,12 +405,13 @@ void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx)
 }  // namespace
 
 Params load_scene_string(const std::string& text, const std::string& name,
-                         const std::vector<std::string>& overrides) {
+                         const std::vector<std::string>& overrides, YamlDocument document) {
+  const bool study = document == YamlDocument::study;
   auto ctx = std::make_shared<ParamContext>();
   ctx->file = name;
   if (looks_binary(text)) {
-    throw InputError(fmt::format("{}: not a text file (binary content); expected a YAML scene",
-                                 name));
+    throw InputError(fmt::format("{}: not a text file (binary content); expected a YAML {}",
+                                 name, study ? "study" : "scene"));
   }
   YAML::Node root;
   try {
@@ -421,10 +422,13 @@ Params load_scene_string(const std::string& text, const std::string& name,
                               : fmt::format("{}: YAML syntax error: {}", name, e.msg));
   }
   if (!root.IsDefined() || root.IsNull()) {
-    throw InputError(fmt::format(
-        "{}: the scene is empty; expected a mapping with at least 'materials', 'bodies' and "
-        "'output'",
-        name));
+    throw InputError(
+        study ? fmt::format("{}: the study file is empty; expected a mapping with at least "
+                            "'study' and 'kind'",
+                            name)
+              : fmt::format("{}: the scene is empty; expected a mapping with at least "
+                            "'materials', 'bodies' and 'output'",
+                            name));
   }
   if (!root.IsMap()) {
     throw InputError(fmt::format("{}: expected a mapping of keys at the top level, got {}", name,
@@ -441,13 +445,17 @@ Params load_scene_string(const std::string& text, const std::string& name,
   return Params(root, "", ctx);
 }
 
-Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides) {
+Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides,
+                       YamlDocument document) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the scene file for reading", file));
+  if (!in) {
+    throw InputError(fmt::format("{}: cannot open the {} file for reading", file,
+                                 document == YamlDocument::study ? "study" : "scene"));
+  }
   std::ostringstream buf;
   buf << in.rdbuf();
   if (in.bad()) throw InputError(fmt::format("{}: read error", file));
-  return load_scene_string(buf.str(), file, overrides);
+  return load_scene_string(buf.str(), file, overrides, document);
 }
 
 }  // namespace fctlab

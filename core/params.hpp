@@ -107,14 +107,20 @@ class Params {
   void record(const std::string& key, const std::string& fallback, const std::string& doc);
 };
 
+/// What a YAML file holds, for the messages of the loaders (a study file is read by the same
+/// loader as a scene, and its errors must not call it a scene).
+enum class YamlDocument { scene, study };
+
 /// Loads a scene file and applies --set overrides ("a.b.0.c=VALUE", VALUE read as a YAML
 /// scalar), returning the root block. Throws InputError for unreadable files, YAML syntax
 /// errors (with line), binary content, a non-mapping top level, or a malformed override.
-Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides);
+Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides,
+                       YamlDocument document = YamlDocument::scene);
 
 /// The same from a string (tests).
 Params load_scene_string(const std::string& text, const std::string& name,
-                         const std::vector<std::string>& overrides);
+                         const std::vector<std::string>& overrides,
+                         YamlDocument document = YamlDocument::scene);
 
 /// Formats a double so that it reads back to the same value (for resolved.yaml).
 std::string format_number(double value);

@@ -60,7 +60,7 @@ std::string study_table_markdown(const std::vector<StudyRow>& rows) {
 }
 
 int run_study(const std::string& file, const StudyOptions& options) {
-  Params root = load_scene_file(file, options.study_sets);
+  Params root = load_scene_file(file, options.study_sets, YamlDocument::study);
   const std::string kind = root.get_choice("kind", "runs", {"runs", "work_precision", "stability"},
                                            "study kind: runs (labelled runs), work_precision, "
                                            "stability");

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -58,4 +59,23 @@ TEST(Study, BadStudyFileIsStatus2) {
                    << "/studies/scenes/flyer_impact.yaml\nruns: [{label: a, set: [method.nosuch=1]}]\n";
   EXPECT_EQ(run("study '" + f.string() + "' --quiet 2>/dev/null"), 2);
   fs::remove(f);
+}
+
+// A study file is read by the scene loader; its messages must call it a study file.
+TEST(Study, UnreadableOrEmptyStudyFileIsNamedAStudy) {
+  const fs::path dir = fs::temp_directory_path() / ("fctlab_study_msg_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto message = [&](const fs::path& study) {
+    const fs::path err = dir / "stderr.txt";
+    EXPECT_EQ(run("study '" + study.string() + "' --quiet 2>'" + err.string() + "'"), 2);
+    std::ifstream in(err);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string missing = message(dir / "nosuch.yaml");
+  EXPECT_NE(missing.find("cannot open the study file"), std::string::npos) << missing;
+  std::ofstream(dir / "empty.yaml") << "";
+  const std::string empty = message(dir / "empty.yaml");
+  EXPECT_NE(empty.find("the study file is empty"), std::string::npos) << empty;
+  EXPECT_EQ(empty.find("scene"), std::string::npos) << empty;
+  fs::remove_all(dir);
 }
