@@ -49,13 +49,19 @@ nlohmann::json to_json(const YAML::Node& n) {
   return s;
 }
 
+/// How a run shows its progress: not at all (--quiet, studies), one line rewritten in place on
+/// a terminal (stderr), or, when stderr is not a terminal (a batch job's log), a full line on
+/// stdout every RunOptions::log_interval seconds once the run has taken that long (stderr
+/// stays free for the one message of a failure, CONTRACT.md).
+enum class ProgressMode { none, terminal, log };
+
 /// Per-step checks (always on, O(N)): finite state, interruption; and the progress line.
 class RunObserver final : public StepObserver {
  public:
   RunObserver(const Discretisation& d, const ExactSolution* exact, double e0, double t_end,
-              bool progress)
+              ProgressMode progress, double log_interval)
       : d_(d), exact_(exact), e0_(e0), fields_(d.fields()), t_end_(t_end), progress_(progress),
-        start_(Clock::now()) {}
+        log_interval_(log_interval), start_(Clock::now()), last_(start_) {}
 
   void on_step(double t, double dt, long step, std::span<const double> y) override {
     for (std::size_t i = 0; i < y.size(); ++i) {
@@ -70,19 +76,7 @@ class RunObserver final : public StepObserver {
     if ((step & 15) == 0) check_energy(t, step, y);
     if ((step & (kCrawlWindow - 1)) == 0) check_crawl(t, step);
     if (g_interrupt.load()) throw Interrupted{};
-    if (progress_ && (step & 63) == 0) {
-      const auto now = Clock::now();
-      const double elapsed = std::chrono::duration<double>(now - start_).count();
-      if (elapsed > 1.0 && std::chrono::duration<double>(now - last_).count() > 0.25) {
-        last_ = now;
-        const double frac = std::clamp(t / t_end_, 0.0, 1.0);
-        const double eta = frac > 0 ? elapsed * (1 - frac) / frac : 0;
-        std::fprintf(stderr, "\r  t = %.4e s  %5.1f %%  step %ld  dt = %.3e s  eta %.0f s   ", t,
-                     100 * frac, step, dt, eta);
-        std::fflush(stderr);
-        shown_ = true;
-      }
-    }
+    if (progress_ != ProgressMode::none && (step & 63) == 0) show_progress(t, dt, step);
   }
   /// Appended to the instability messages: what the user can change.
   void set_hint(std::string hint) { hint_ = std::move(hint); }
@@ -92,6 +86,27 @@ class RunObserver final : public StepObserver {
   }
 
  private:
+  void show_progress(double t, double dt, long step) {
+    const auto now = Clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    const bool terminal = progress_ == ProgressMode::terminal;
+    if (terminal ? (elapsed <= 1.0 || since <= 0.25) : since < log_interval_) return;
+    last_ = now;
+    const double frac = std::clamp(t / t_end_, 0.0, 1.0);
+    const double eta = frac > 0 ? elapsed * (1 - frac) / frac : 0;
+    if (terminal) {
+      std::fprintf(stderr, "\r  t = %.4e s  %5.1f %%  step %ld  dt = %.3e s  eta %.0f s   ", t,
+                   100 * frac, step, dt, eta);
+      std::fflush(stderr);
+      shown_ = true;
+    } else {
+      std::printf("  t = %.4e s  %5.1f %%  step %ld  dt = %.3e s  elapsed %.3g s  eta %.3g s\n",
+                  t, 100 * frac, step, dt, elapsed, eta);
+      std::fflush(stdout);
+    }
+  }
+
   [[noreturn]] void fail_non_finite(double t, double dt, long step, std::span<const double> y,
                                     std::size_t i) const {
     std::string field = "state", where;
@@ -156,9 +171,10 @@ class RunObserver final : public StepObserver {
   double exact_peak_ = 0;  ///< largest exact energy at the checks so far, J/m^2
   std::vector<FieldRange> fields_;
   double t_end_;
-  bool progress_;
-  bool shown_ = false;
-  Clock::time_point start_, last_{};
+  ProgressMode progress_;
+  double log_interval_;  ///< s between progress lines in log mode
+  bool shown_ = false;  ///< a terminal progress line is open (end_line closes it)
+  Clock::time_point start_, last_;
   std::string hint_;
   double window_t_ = 0;    ///< time at the start of the current crawl window, s
   bool window_started_ = false;  ///< false until the first window has begun
@@ -267,8 +283,11 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   integ.init(d, 0.0, y0);
 
   const bool tty = ::isatty(::fileno(stderr)) != 0;
+  const ProgressMode progress = options.quiet ? ProgressMode::none
+                                : tty         ? ProgressMode::terminal
+                                              : ProgressMode::log;
   RunObserver observer(d, sim.exact ? &*sim.exact : nullptr, r.initial.energy(), s.end_time,
-                       tty && !options.quiet);
+                       progress, options.log_interval);
   observer.set_hint(fmt::format(
       ". Integrator {} at cfl {}: {}; a smaller method.integrator.cfl, or a stabilisation, may run",
       s.method.integrator.name, format_number(s.method.integrator.cfl),

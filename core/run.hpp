@@ -40,6 +40,9 @@ Simulation build_simulation(SceneFile file);
 struct RunOptions {
   std::filesystem::path out_dir;  ///< created if missing; empty = write no files
   bool quiet = false;             ///< no progress line
+  /// When stderr is not a terminal: seconds between the progress lines written to stdout (the
+  /// first after that long), so that a batch job's log shows how far a long run has got.
+  double log_interval = 30.0;
 };
 
 struct RunResult {

@@ -1,5 +1,5 @@
 // fctlab: the command line of CONTRACT.md.
-//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet]
+//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet] [--progress-every S]
 //   fctlab study STUDY.yaml [--out DIR] [--set PATH=VALUE]... [--study-set PATH=VALUE]... [--quiet]
 //   fctlab list
 //   fctlab check SCENE.yaml [--set PATH=VALUE]...
@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -22,11 +23,11 @@ namespace {
 using namespace fctlab;
 
 int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std::string out,
-            bool quiet) {
+            bool quiet, double progress_every) {
   Simulation sim = build_simulation(read_scene_file(scene, sets));
   for (const auto& w : sim.file.warnings()) std::fprintf(stderr, "fctlab: warning: %s\n", w.c_str());
   if (out.empty()) out = "out/" + sim.file.scene.name;
-  RunResult r = run_simulation(sim, RunOptions{out, quiet});
+  RunResult r = run_simulation(sim, RunOptions{out, quiet, progress_every});
   if (r.exit_status != 0) {
     std::fprintf(stderr, "fctlab: %s: %s (files so far are in %s)\n", scene.c_str(),
                  r.message.c_str(), out.c_str());
@@ -75,6 +76,10 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a key: PATH=VALUE (repeatable)");
   run->add_option("--out", out, "output folder (default out/<scene name>)");
   run->add_flag("--quiet", quiet, "no progress line, no summary on stdout");
+  double progress_every = 30;
+  run->add_option("--progress-every", progress_every,
+                  "when stderr is not a terminal: seconds between the progress lines on stdout "
+                  "(default 30)");
 
   auto* chk = app.add_subcommand("check", "validate a scene and print it resolved; run nothing");
   chk->add_option("scene", scene, "scene file (YAML)")->required();
@@ -110,7 +115,14 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (run->parsed()) return cmd_run(scene, sets, out, quiet);
+    if (run->parsed()) {
+      if (!(progress_every >= 0) || !std::isfinite(progress_every)) {
+        std::fprintf(stderr, "fctlab: error: --progress-every: got %g; expected a number of "
+                     "seconds >= 0\n", progress_every);
+        return kExitInput;
+      }
+      return cmd_run(scene, sets, out, quiet, progress_every);
+    }
     if (chk->parsed()) return cmd_check(scene, sets);
     if (lst->parsed()) {
       print_catalogue(stdout);

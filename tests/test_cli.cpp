@@ -159,6 +159,38 @@ TEST(Cli, RunWritesTheContractFilesAndReproducesFromResolved) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// With stderr not a terminal (a batch log), a run writes full progress lines on stdout every
+// --progress-every seconds (0: every check, 64 steps) and nothing on stderr; --quiet none.
+TEST(Cli, RunInALogShowsProgressLinesOnStdout) {
+  const auto scene = write_file("small.yaml", kSmall);
+  const fs::path out = scratch("progress");
+  Result r = fctlab("run '" + scene.string() + "' --progress-every 0 --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  std::istringstream lines(r.out);
+  std::string line;
+  int progress = 0;
+  double last_percent = -1;
+  while (std::getline(lines, line)) {
+    if (line.rfind("  t = ", 0) != 0 || line.find(" step ") == std::string::npos) continue;
+    ++progress;
+    const auto pct = line.find(" %");
+    ASSERT_NE(pct, std::string::npos) << line;
+    const double percent = std::stod(line.substr(pct - 5, 5));
+    EXPECT_GT(percent, last_percent) << line;  // the lines go forward in time
+    EXPECT_LE(percent, 100.0) << line;
+    last_percent = percent;
+  }
+  // 28 us at cfl 0.5 on 1 mm cells: about 144 steps, a line at steps 64 and 128.
+  EXPECT_GE(progress, 2) << r.out;
+  r = fctlab("run '" + scene.string() + "' --progress-every 0 --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  r = fctlab("run '" + scene.string() + "' --progress-every -1 --out '" + out.string() + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--progress-every"), std::string::npos) << r.err;
+}
+
 TEST(Cli, InterruptedRunKeepsFinishedFilesAndSaysHowItEnded) {
   // A long run (fine spacing, many outputs) interrupted with SIGTERM.
   std::string long_scene = kSmall;
