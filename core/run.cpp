@@ -298,8 +298,17 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   ProfileTable table;
   std::string exact_text = "time,field,X,value\n";
   g_interrupt.store(false);
-  auto old_int = std::signal(SIGINT, on_signal);
+  // SIGINT, SIGTERM and SIGHUP (the terminal closed) end the run after the current step, its
+  // finished files kept. A signal the caller has set to be ignored stays ignored (nohup
+  // ignores SIGHUP, a shell's background job SIGINT), as POSIX programs do.
+  const auto catch_unless_ignored = [](int sig) {
+    auto old = std::signal(sig, on_signal);
+    if (old == SIG_IGN) std::signal(sig, SIG_IGN);
+    return old;
+  };
+  auto old_int = catch_unless_ignored(SIGINT);
   auto old_term = std::signal(SIGTERM, on_signal);
+  auto old_hup = catch_unless_ignored(SIGHUP);
 
   std::vector<double> stops = s.output_times;
   if (stops.back() < s.end_time) stops.push_back(s.end_time);
@@ -337,6 +346,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   observer.end_line();
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
+  std::signal(SIGHUP, old_hup);
 
   r.wall_seconds = solve;
   r.stats = integ.stats();

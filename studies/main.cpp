@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -63,6 +64,9 @@ int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A reader of stdout that goes away (`| head`, a closed log pipe) must not kill a long run
+  // before it writes its files: with SIGPIPE ignored such writes only fail (EPIPE).
+  std::signal(SIGPIPE, SIG_IGN);
   register_everything();
   CLI::App app{"fctlab: Flux-Corrected Transport on meshed (FD/FV) and meshfree (SPH) "
                "discretisations of 1-D stress waves"};

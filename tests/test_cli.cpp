@@ -192,30 +192,73 @@ TEST(Cli, RunInALogShowsProgressLinesOnStdout) {
 }
 
 TEST(Cli, InterruptedRunKeepsFinishedFilesAndSaysHowItEnded) {
-  // A long run (fine spacing, many outputs) interrupted with SIGTERM.
+  // A long run (fine spacing, many outputs) interrupted with SIGTERM, and with SIGHUP (the
+  // terminal of an interactive run closed).
   std::string long_scene = kSmall;
   long_scene.replace(long_scene.find("spacing: 1e-3"), 13, "spacing: 2e-6");
   long_scene.replace(long_scene.find("times: [10e-6, 28e-6]"), 21,
                      "times: [1e-7, 2e-7, 3e-7, 4e-7, 5e-7, 28e-6]");
   const auto scene = write_file("long.yaml", long_scene);
-  const fs::path out = scratch("interrupted");
-  const std::string cmd = std::string("exec '") + FCTLAB_EXE + "' run '" + scene.string() +
-                          "' --quiet --out '" + out.string() + "' 2>/dev/null";
+  for (const std::string signal : {"TERM", "HUP"}) {
+    SCOPED_TRACE("SIG" + signal);
+    const fs::path out = scratch("interrupted_" + signal);
+    const std::string cmd = std::string("exec '") + FCTLAB_EXE + "' run '" + scene.string() +
+                            "' --quiet --out '" + out.string() + "' 2>/dev/null";
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    // Wait until the first profiles are written, then interrupt.
+    for (int i = 0; i < 600 && !fs::exists(out / "profiles.csv"); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(fs::exists(out / "profiles.csv"));
+    std::system(("pkill -" + signal + " -f '" + out.string() + "'").c_str());
+    const int raw = pclose(p);
+    const int status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    EXPECT_EQ(status, 1);
+    const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(j["status"], "interrupted");
+    EXPECT_LT(j["reached_time"].get<double>(), 28e-6);
+    const std::string prof = slurp(out / "profiles.csv");
+    EXPECT_NE(prof.find("\n1e-07,"), std::string::npos);
+  }
+}
+
+// Under nohup (SIGHUP ignored by the caller) a hang-up does not stop the run.
+TEST(Cli, IgnoredHangUpStaysIgnored) {
+  std::string long_scene = kSmall;
+  long_scene.replace(long_scene.find("spacing: 1e-3"), 13, "spacing: 2e-6");
+  long_scene.replace(long_scene.find("times: [10e-6, 28e-6]"), 21, "times: [1e-7, 28e-6]");
+  const auto scene = write_file("long_nohup.yaml", long_scene);
+  const fs::path out = scratch("nohup");
+  const std::string cmd = std::string("trap '' HUP; exec '") + FCTLAB_EXE + "' run '" +
+                          scene.string() + "' --quiet --out '" + out.string() + "' 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
-  // Wait until the first profiles are written, then interrupt.
   for (int i = 0; i < 600 && !fs::exists(out / "profiles.csv"); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(out / "profiles.csv"));
+  std::system(("pkill -HUP -f '" + out.string() + "'").c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_FALSE(fs::exists(out / "summary.json")) << "the hang-up ended the run";
   std::system(("pkill -TERM -f '" + out.string() + "'").c_str());
   const int raw = pclose(p);
-  const int status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  EXPECT_EQ(status, 1);
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw), 1);
   const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(j["status"], "interrupted");
-  EXPECT_LT(j["reached_time"].get<double>(), 28e-6);
-  const std::string prof = slurp(out / "profiles.csv");
-  EXPECT_NE(prof.find("\n1e-07,"), std::string::npos);
+}
+
+// A reader of the run's stdout that goes away (`| head`, a closed log pipe) must not kill the
+// run: its files are written and the summary says it completed.
+TEST(Cli, ClosedStdoutDoesNotKillTheRun) {
+  const auto scene = write_file("small.yaml", kSmall);
+  const fs::path out = scratch("closed_stdout");
+  const std::string cmd = std::string("'") + FCTLAB_EXE + "' run '" + scene.string() +
+                          "' --progress-every 0 --out '" + out.string() +
+                          "' 2>/dev/null | head -c 1 >/dev/null";
+  std::system(cmd.c_str());
+  ASSERT_TRUE(fs::exists(out / "summary.json"));
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["status"], "completed");
+  EXPECT_TRUE(fs::exists(out / "profiles.csv"));
 }
 
 TEST(Cli, FailedRunLeavesNoFilesOfAnEarlierRunInItsFolder) {
