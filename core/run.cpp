@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstdio>
 
+#include "core/build_info.hpp"
 #include "core/errors.hpp"
 #include "core/output.hpp"
 
@@ -358,6 +359,11 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (!r.message.empty()) j["message"] = r.message;
   j["method"] = to_json(sim.file.method.resolved());
   j["components"] = sim.components();
+  const BuildInfo& build = build_info();
+  j["build"] = {{"version", build.version},
+                {"commit", build.commit},
+                {"compiler", build.compiler},
+                {"build_type", build.build_type}};
   j["end_time"] = s.end_time;
   j["reached_time"] = integ.time();
   j["wall_seconds"] = r.wall_seconds;

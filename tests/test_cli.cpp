@@ -146,6 +146,11 @@ TEST(Cli, RunWritesTheContractFilesAndReproducesFromResolved) {
   for (const char* key : {"scene", "method", "wall_seconds", "steps", "rhs_evals", "errors", "conservation"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["status"], "completed");
+  // Which code made the result: a commit (or "unknown" outside a git checkout), compiler.
+  for (const char* key : {"version", "commit", "compiler", "build_type"}) {
+    ASSERT_TRUE(j["build"].contains(key)) << key;
+    EXPECT_FALSE(j["build"][key].get<std::string>().empty()) << key;
+  }
   ASSERT_EQ(j["errors"].size(), 4u);  // 2 times x 2 fields
   EXPECT_EQ(j["errors"][0]["field"], "velocity");
   EXPECT_GT(j["errors"][0]["L1"].get<double>(), 0.0);
