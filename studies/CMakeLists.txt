@@ -6,7 +6,17 @@ add_library(fctlab_studies catalogue.cpp study.cpp study_common.cpp work_precisi
 target_link_libraries(fctlab_studies PUBLIC fctlab_fd fctlab_sph fctlab_limiters fctlab_core
                       PRIVATE fctlab_warnings Threads::Threads)
 
-add_executable(fctlab main.cpp)
+# `fctlab run --plot` runs plots/profiles.py, embedded in the executable (rebuilt when the
+# script changes).
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/profiles_plot_script.cpp
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/plots/profiles.py
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/profiles_plot_script.cpp
+          -DSYMBOL=kProfilesPlotScript -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plots/profiles.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "embedding plots/profiles.py")
+add_executable(fctlab main.cpp ${CMAKE_CURRENT_BINARY_DIR}/profiles_plot_script.cpp)
 target_link_libraries(fctlab PRIVATE fctlab_studies CLI11::CLI11 fctlab_warnings)
 
 # Google Benchmark kernels (issue 6): <build dir>/fctlab_bench

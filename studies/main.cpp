@@ -1,5 +1,5 @@
 // fctlab: the command line of CONTRACT.md.
-//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet] [--progress-every S]
+//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet] [--progress-every S] [--plot]
 //   fctlab study STUDY.yaml [--out DIR] [--set PATH=VALUE]... [--study-set PATH=VALUE]... [--quiet]
 //   fctlab list
 //   fctlab check SCENE.yaml [--set PATH=VALUE]...
@@ -7,29 +7,54 @@
 // prints one message on stderr, never a stack trace.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 
 #include "core/errors.hpp"
 #include "core/run.hpp"
 #include "studies/catalogue.hpp"
 #include "studies/study.hpp"
+#include "studies/study_common.hpp"
 
 namespace {
 
 using namespace fctlab;
 
+/// plots/profiles.py, embedded at build time (studies/CMakeLists.txt).
+int plot_profiles(const std::string& out, bool quiet) {
+  std::string path = (std::filesystem::temp_directory_path() / "fctlab_profiles_XXXXXX.py").string();
+  const int fd = ::mkstemps(path.data(), 3);
+  if (fd < 0) {
+    std::fprintf(stderr, "fctlab: error: cannot create a temporary file for the plot script "
+                 "(%s); the run's files are written\n", path.c_str());
+    return kExitOther;
+  }
+  const std::string script = study::kProfilesPlotScript;
+  const bool ok = ::write(fd, script.data(), script.size()) == static_cast<ssize_t>(script.size());
+  ::close(fd);
+  const int rc = ok ? study::run_plot_script(path, out, quiet, "the run's files are written")
+                    : -1;
+  if (!ok) std::fprintf(stderr, "fctlab: error: cannot write %s\n", path.c_str());
+  std::filesystem::remove(path);
+  return rc == 0 ? 0 : kExitOther;
+}
+
 int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std::string out,
-            bool quiet, double progress_every) {
+            bool quiet, double progress_every, bool plot) {
   Simulation sim = build_simulation(read_scene_file(scene, sets));
   for (const auto& w : sim.file.warnings()) std::fprintf(stderr, "fctlab: warning: %s\n", w.c_str());
   if (out.empty()) out = "out/" + sim.file.scene.name;
   RunResult r = run_simulation(sim, RunOptions{out, quiet, progress_every});
+  // --plot draws whatever profiles the run wrote, also those of a failed or interrupted run.
+  const bool plotted = plot && std::filesystem::exists(std::filesystem::path(out) / "profiles.csv");
   if (r.exit_status != 0) {
+    if (plotted) plot_profiles(out, quiet);
     std::fprintf(stderr, "fctlab: %s: %s (files so far are in %s)\n", scene.c_str(),
                  r.message.c_str(), out.c_str());
     return r.exit_status;
@@ -43,7 +68,7 @@ int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std:
                   e.time, field_name(e.field), e.L1, e.Linf, 100 * e.overshoot, 100 * e.undershoot);
     }
   }
-  return 0;
+  return plotted ? plot_profiles(out, quiet) : 0;
 }
 
 int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
@@ -80,6 +105,10 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a key: PATH=VALUE (repeatable)");
   run->add_option("--out", out, "output folder (default out/<scene name>)");
   run->add_flag("--quiet", quiet, "no progress line, no summary on stdout");
+  bool plot = false;
+  run->add_flag("--plot", plot,
+                "after the run, draw OUT/profiles.png (velocity and stress at every output time, "
+                "exact dashed; needs python3-matplotlib)");
   double progress_every = 30;
   run->add_option("--progress-every", progress_every,
                   "when stderr is not a terminal: seconds between the progress lines on stdout "
@@ -125,7 +154,7 @@ int main(int argc, char** argv) {
                      "seconds >= 0\n", progress_every);
         return kExitInput;
       }
-      return cmd_run(scene, sets, out, quiet, progress_every);
+      return cmd_run(scene, sets, out, quiet, progress_every, plot);
     }
     if (chk->parsed()) return cmd_check(scene, sets);
     if (lst->parsed()) {

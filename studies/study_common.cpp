@@ -474,14 +474,25 @@ void Progress::close() {
   drawn_ = false;
 }
 
-int run_plot_script(const fs::path& script, const std::string& out_dir, bool quiet) {
+namespace {
+/// A word for /bin/sh: single-quoted, with every ' written as '\'' (a path may hold one).
+std::string shell_quote(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+}  // namespace
+
+int run_plot_script(const fs::path& script, const std::string& out_dir, bool quiet,
+                    const char* written) {
   const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string cmd = fmt::format("'{}' '{}' '{}'{}", py, script.string(), out_dir,
-                                      quiet ? " >/dev/null" : "");
+  const std::string cmd = fmt::format("{} {} {}{}", shell_quote(py), shell_quote(script.string()),
+                                      shell_quote(out_dir), quiet ? " >/dev/null" : "");
+  std::fflush(stdout);  // what this process printed comes before the script's lines
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
-    std::fprintf(stderr, "fctlab: error: plot script failed (%s, status %d); tables are written\n",
-                 cmd.c_str(), rc);
+    std::fprintf(stderr, "fctlab: error: plot script failed (%s, status %d); %s\n", cmd.c_str(),
+                 rc, written);
   }
   return rc;
 }

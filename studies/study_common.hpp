@@ -141,8 +141,12 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
+/// plots/profiles.py (one run's profiles.png), embedded in the executable at build time.
+extern const char* const kProfilesPlotScript;
+
 /// Runs `python3 SCRIPT OUT` (/usr/bin/python3 when present); returns its status (0 = ok).
-int run_plot_script(const std::filesystem::path& script, const std::string& out_dir, bool quiet);
+int run_plot_script(const std::filesystem::path& script, const std::string& out_dir, bool quiet,
+                    const char* written = "tables are written");
 
 /// Least-squares slope of log(e) against log(h) over the positive finite pairs (NaN if < 2).
 double fitted_rate(const std::vector<double>& h, const std::vector<double>& e);

@@ -164,6 +164,30 @@ TEST(Cli, RunWritesTheContractFilesAndReproducesFromResolved) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// --plot draws OUT/profiles.png from the run's files with the embedded plot script, and
+// leaves no temporary script behind; the plot's line comes after the run's summary.
+TEST(Cli, PlotFlagWritesTheProfilesFigure) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") != 0)
+    GTEST_SKIP() << "python3-matplotlib is not installed";
+  const auto scene = write_file("small.yaml", kSmall);
+  const fs::path out = scratch("it's plotted");  // a quote in the path, for the shell
+  fs::remove(out / "profiles.png");
+  const auto temporaries = [] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+      n += e.path().filename().string().rfind("fctlab_profiles_", 0) == 0;
+    return n;
+  };
+  const int before = temporaries();
+  Result r = fctlab("run '" + scene.string() + "' --plot --out \"" + out.string() + "\"");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string png = slurp(out / "profiles.png");
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_EQ(temporaries(), before);
+  EXPECT_LT(r.out.find("completed"), r.out.find("plot: ")) << r.out;
+}
+
 // With stderr not a terminal (a batch log), a run writes full progress lines on stdout every
 // --progress-every seconds (0: every check, 64 steps) and nothing on stderr; --quiet none.
 TEST(Cli, RunInALogShowsProgressLinesOnStdout) {
