@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <optional>
 #include <cstdio>
 
 #include "core/build_info.hpp"
@@ -65,6 +66,18 @@ class RunObserver final : public StepObserver {
         log_interval_(log_interval), start_(Clock::now()), last_(start_) {}
 
   void on_step(double t, double dt, long step, std::span<const double> y) override {
+    const auto start = checks_ ? Clock::now() : Clock::time_point{};
+    checks(t, dt, step, y);
+    if (checks_) {
+      checks_->seconds += std::chrono::duration<double>(Clock::now() - start).count();
+      ++checks_->calls;
+    }
+  }
+  /// Times the per-step checks into `phase` (RunOptions::timers).
+  void time_checks(PhaseTime* phase) { checks_ = phase; }
+
+ private:
+  void checks(double t, double dt, long step, std::span<const double> y) {
     for (std::size_t i = 0; i < y.size(); ++i) {
       if (!std::isfinite(y[i])) fail_non_finite(t, dt, step, y, i);
     }
@@ -79,6 +92,8 @@ class RunObserver final : public StepObserver {
     if (g_interrupt.load()) throw Interrupted{};
     if (progress_ != ProgressMode::none && (step & 63) == 0) show_progress(t, dt, step);
   }
+
+ public:
   /// Appended to the instability messages: what the user can change.
   void set_hint(std::string hint) { hint_ = std::move(hint); }
   void end_line() {
@@ -174,6 +189,7 @@ class RunObserver final : public StepObserver {
   double t_end_;
   ProgressMode progress_;
   double log_interval_;  ///< s between progress lines in log mode
+  PhaseTime* checks_ = nullptr;  ///< where the checks' time goes, if timed
   bool shown_ = false;  ///< a terminal progress line is open (end_line closes it)
   Clock::time_point start_, last_;
   std::string hint_;
@@ -281,7 +297,11 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   std::vector<double> y0(d.size());
   d.initial_state(y0);
   r.initial = d.totals(y0);
-  integ.init(d, 0.0, y0);
+  // With timers the integrator sees the discretisation through the timing decorator (the
+  // same calls, the same numbers).
+  std::optional<TimedDiscretisation> timed;
+  if (options.timers) timed.emplace(d);
+  integ.init(timed ? static_cast<Discretisation&>(*timed) : d, 0.0, y0);
 
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   const ProgressMode progress = options.quiet ? ProgressMode::none
@@ -289,6 +309,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
                                               : ProgressMode::log;
   RunObserver observer(d, sim.exact ? &*sim.exact : nullptr, r.initial.energy(), s.end_time,
                        progress, options.log_interval);
+  RunTimers timers;
+  if (options.timers) observer.time_checks(&timers.checks);
   observer.set_hint(fmt::format(
       ". Integrator {} at cfl {}: {}; a smaller method.integrator.cfl, or a stabilisation, may run",
       s.method.integrator.name, format_number(s.method.integrator.cfl),
@@ -322,6 +344,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       const bool is_output =
           std::find(s.output_times.begin(), s.output_times.end(), T) != s.output_times.end();
       if (!is_output) continue;
+      const auto out_start = Clock::now();
       const auto prof = d.profile(integ.state());
       table.append(T, prof, body_names);
       if (sim.exact) {
@@ -334,6 +357,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
         write_atomic(options.out_dir / "profiles.csv", table.text());
         if (sim.exact) write_atomic(options.out_dir / "exact.csv", exact_text);
       }
+      timers.output_seconds += std::chrono::duration<double>(Clock::now() - out_start).count();
     }
   } catch (const NumericalError& e) {
     r.status = "failed";
@@ -351,6 +375,10 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
 
   r.wall_seconds = solve;
   r.stats = integ.stats();
+  if (timed) {
+    timers.phases = timed->times();
+    r.timers = timers;
+  }
   r.final = d.totals(integ.state());
 
   nlohmann::json j;
@@ -375,6 +403,24 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   j["nonlinear_iterations"] = r.stats.nonlinear_iterations;
   j["linear_iterations"] = r.stats.linear_iterations;
   j["fct_corrections"] = d.stats().corrections;
+  if (r.timers) {
+    // Seconds and calls per phase; "integrator" is the rest of the solve (stage combinations,
+    // Newton and Krylov iterations, copies), "output" lies outside the solve time.
+    const RunTimers& t = *r.timers;
+    const auto phase = [](const PhaseTime& p) {
+      return nlohmann::json{{"seconds", p.seconds}, {"calls", p.calls}};
+    };
+    const double timed_parts =
+        t.phases.rhs.seconds + t.phases.post_step.seconds + t.phases.stable_step.seconds +
+        t.checks.seconds;
+    j["timers"] = {{"solve_seconds", r.wall_seconds},
+                   {"rhs", phase(t.phases.rhs)},
+                   {"post_step", phase(t.phases.post_step)},
+                   {"stable_step", phase(t.phases.stable_step)},
+                   {"checks", phase(t.checks)},
+                   {"integrator_seconds", std::max(0.0, r.wall_seconds - timed_parts)},
+                   {"output_seconds", t.output_seconds}};
+  }
   if (sim.exact) {
     j["errors"] = nlohmann::json::array();
     for (const auto& e : r.errors) j["errors"].push_back(error_json(e));

@@ -21,6 +21,7 @@
 #include "core/exact.hpp"
 #include "core/integrator.hpp"
 #include "core/scene.hpp"
+#include "core/timed_discretisation.hpp"
 
 namespace fctlab {
 
@@ -43,6 +44,17 @@ struct RunOptions {
   /// When stderr is not a terminal: seconds between the progress lines written to stdout (the
   /// first after that long), so that a batch job's log shows how far a long run has got.
   double log_interval = 30.0;
+  /// Time the solve's phases (core/timed_discretisation.hpp): RunResult::timers and
+  /// summary.json "timers". Off by default: it costs about 0.1 us per timed call, which the
+  /// studies' timed repeats must not pay.
+  bool timers = false;
+};
+
+/// Where the solve time went (RunOptions::timers), s and calls per phase.
+struct RunTimers {
+  PhaseTimes phases;  ///< the discretisation's: rhs, post_step, stable_step
+  PhaseTime checks;   ///< the run loop's per-step checks (finite, state, energy, interruption)
+  double output_seconds = 0;  ///< profiles, error norms and file writes at the output times
 };
 
 struct RunResult {
@@ -53,6 +65,7 @@ struct RunResult {
   std::vector<FieldError> errors;
   Totals initial, final;
   nlohmann::json summary;
+  std::optional<RunTimers> timers;  ///< with RunOptions::timers
   int exit_status = 0;  ///< CONTRACT.md: 0, 1 (interrupted/other), 3 (numerical failure)
 };
 

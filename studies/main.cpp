@@ -1,5 +1,5 @@
 // fctlab: the command line of CONTRACT.md.
-//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet] [--progress-every S] [--plot]
+//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet] [--progress-every S] [--plot] [--timers]
 //   fctlab study STUDY.yaml [--out DIR] [--set PATH=VALUE]... [--study-set PATH=VALUE]... [--quiet]
 //   fctlab list
 //   fctlab check SCENE.yaml [--set PATH=VALUE]...
@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -25,6 +26,24 @@
 namespace {
 
 using namespace fctlab;
+
+/// One line per phase of the solve (--timers): seconds, share of the solve, calls.
+void print_timers(const RunTimers& t, double solve) {
+  const auto line = [solve](const char* name, double seconds, long calls) {
+    std::printf("  %-12s %10.4g s  %5.1f %%", name, seconds, solve > 0 ? 100 * seconds / solve : 0.0);
+    if (calls >= 0) std::printf("  %ld calls", calls);
+    std::printf("\n");
+  };
+  std::printf("  solve time by phase:\n");
+  line("rhs", t.phases.rhs.seconds, t.phases.rhs.calls);
+  line("post-step", t.phases.post_step.seconds, t.phases.post_step.calls);
+  line("stable step", t.phases.stable_step.seconds, t.phases.stable_step.calls);
+  line("checks", t.checks.seconds, t.checks.calls);
+  const double parts = t.phases.rhs.seconds + t.phases.post_step.seconds +
+                       t.phases.stable_step.seconds + t.checks.seconds;
+  line("integrator", std::max(0.0, solve - parts), -1);
+  std::printf("  (output, outside the solve: %.4g s)\n", t.output_seconds);
+}
 
 /// plots/profiles.py, embedded at build time (studies/CMakeLists.txt).
 int plot_profiles(const std::string& out, bool quiet) {
@@ -46,11 +65,11 @@ int plot_profiles(const std::string& out, bool quiet) {
 }
 
 int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std::string out,
-            bool quiet, double progress_every, bool plot) {
+            bool quiet, double progress_every, bool plot, bool timers) {
   Simulation sim = build_simulation(read_scene_file(scene, sets));
   for (const auto& w : sim.file.warnings()) std::fprintf(stderr, "fctlab: warning: %s\n", w.c_str());
   if (out.empty()) out = "out/" + sim.file.scene.name;
-  RunResult r = run_simulation(sim, RunOptions{out, quiet, progress_every});
+  RunResult r = run_simulation(sim, RunOptions{out, quiet, progress_every, timers});
   // --plot draws whatever profiles the run wrote, also those of a failed or interrupted run.
   const bool plotted = plot && std::filesystem::exists(std::filesystem::path(out) / "profiles.csv");
   if (r.exit_status != 0) {
@@ -67,6 +86,7 @@ int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std:
       std::printf("  t = %-9.3g %-8s L1 = %-10.4g Linf = %-10.4g over = %6.2f %%  under = %6.2f %%\n",
                   e.time, field_name(e.field), e.L1, e.Linf, 100 * e.overshoot, 100 * e.undershoot);
     }
+    if (r.timers) print_timers(*r.timers, r.wall_seconds);
   }
   return plotted ? plot_profiles(out, quiet) : 0;
 }
@@ -105,6 +125,10 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a key: PATH=VALUE (repeatable)");
   run->add_option("--out", out, "output folder (default out/<scene name>)");
   run->add_flag("--quiet", quiet, "no progress line, no summary on stdout");
+  bool timers = false;
+  run->add_flag("--timers", timers,
+                "time the solve's phases (rhs, post-step FCT, stable step, checks, integrator): "
+                "printed and in summary.json \"timers\"; about 0.1 us per timed call");
   bool plot = false;
   run->add_flag("--plot", plot,
                 "after the run, draw OUT/profiles.png (velocity and stress at every output time, "
@@ -154,7 +178,7 @@ int main(int argc, char** argv) {
                      "seconds >= 0\n", progress_every);
         return kExitInput;
       }
-      return cmd_run(scene, sets, out, quiet, progress_every, plot);
+      return cmd_run(scene, sets, out, quiet, progress_every, plot, timers);
     }
     if (chk->parsed()) return cmd_check(scene, sets);
     if (lst->parsed()) {

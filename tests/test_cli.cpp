@@ -188,6 +188,43 @@ TEST(Cli, PlotFlagWritesTheProfilesFigure) {
   EXPECT_LT(r.out.find("completed"), r.out.find("plot: ")) << r.out;
 }
 
+// --timers: summary.json says where the solve time went, per phase, with the calls each phase
+// must have had, and the numbers are bitwise those of an untimed run.
+TEST(Cli, TimersSplitTheSolveTimeByPhase) {
+  std::string scene_text = kSmall;
+  scene_text.replace(scene_text.find("spacing: 1e-3}"), 14, "spacing: 1e-3, stabilisation: fct}");
+  const auto scene = write_file("small_fct.yaml", scene_text);
+  const fs::path timed = scratch("timed"), plain = scratch("untimed");
+  Result r = fctlab("run '" + scene.string() + "' --timers --out '" + timed.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("solve time by phase"), std::string::npos) << r.out;
+  ASSERT_EQ(fctlab("run '" + scene.string() + "' --quiet --out '" + plain.string() + "'").status, 0);
+  EXPECT_EQ(slurp(timed / "profiles.csv"), slurp(plain / "profiles.csv"));
+  const auto j = nlohmann::json::parse(slurp(timed / "summary.json"));
+  EXPECT_FALSE(nlohmann::json::parse(slurp(plain / "summary.json")).contains("timers"));
+  ASSERT_TRUE(j.contains("timers"));
+  const auto& t = j["timers"];
+  const long steps = j["steps"].get<long>();
+  ASSERT_GT(steps, 10);
+  // Leapfrog: two half right-hand sides per step; one FCT post-step, one stable-step estimate
+  // and one round of checks per step.
+  EXPECT_EQ(t["rhs"]["calls"].get<long>(), 2 * steps);
+  EXPECT_EQ(t["post_step"]["calls"].get<long>(), steps);
+  EXPECT_EQ(t["stable_step"]["calls"].get<long>(), steps);
+  EXPECT_EQ(t["checks"]["calls"].get<long>(), steps);
+  const double solve = t["solve_seconds"].get<double>();
+  EXPECT_EQ(solve, j["wall_seconds"].get<double>());
+  double parts = t["integrator_seconds"].get<double>();
+  for (const char* phase : {"rhs", "post_step", "stable_step", "checks"}) {
+    const double sec = t[phase]["seconds"].get<double>();
+    EXPECT_GT(sec, 0.0) << phase;
+    parts += sec;
+  }
+  EXPECT_GE(t["integrator_seconds"].get<double>(), 0.0);
+  EXPECT_NEAR(parts, solve, 1e-9 * std::max(1.0, solve));  // the phases add up to the solve
+  EXPECT_GT(t["output_seconds"].get<double>(), 0.0);
+}
+
 // With stderr not a terminal (a batch log), a run writes full progress lines on stdout every
 // --progress-every seconds (0: every check, 64 steps) and nothing on stderr; --quiet none.
 TEST(Cli, RunInALogShowsProgressLinesOnStdout) {
