@@ -1,6 +1,8 @@
-// Serial N_Vector operations for the explicit ARKODE adapter (core/nvector_span.hpp): compiled
-// replacements of SUNDIALS' packaged ones (use_fast_serial_ops), and serial vectors whose
-// copies are deferred (new_deferred_vector).
+// Serial N_Vector operations for the SUNDIALS adapters (core/nvector_span.hpp): compiled
+// replacements of SUNDIALS' packaged ones, with four partial sums for the explicit adapter
+// (use_fast_serial_ops) or SUNDIALS' own sequential sums for the others (use_exact_serial_ops,
+// bitwise the packaged results), and serial vectors whose copies are deferred
+// (new_deferred_vector).
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -151,31 +153,48 @@ void copy(N_Vector x, N_Vector z) {
 }
 
 // ---- the operations ---------------------------------------------------------------------------
-// Element-wise operations reproduce SUNDIALS' arithmetic exactly (core/nvector_span.hpp).
+// Element-wise operations reproduce SUNDIALS' arithmetic exactly: its cases in its order, each
+// with its formula, so that signed zeros and infinities come out as the packaged ones do
+// (tests/test_nvector.cpp, ExactOps; a NaN stays a NaN, its sign may differ).
 
+/// N_VLinearSum_Serial's cases in its order, each with its formula and operand order (which
+/// decide the sign of a zero result and which NaN propagates): the in-place axpy forms, x + y,
+/// the differences, c v1 +- v2 with the unit term unscaled, a (x + y), a (x - y), a x + b y.
 void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   const idx n = len(z);
   double* zd = wr(z, z == x || z == y);
   const double* xd = rd(x);
   const double* yd = rd(y);
-  // SUNDIALS' special cases that round differently from a x + b y: a == b gives a (x + y),
-  // a == -b gives a (x - y). Every other case of N_VLinearSum_Serial (axpy, x + y, x - y,
-  // c x + y, c x - y) equals a x + b y bitwise, the factors +-1 being exact.
-  if (a == b) {
+  // y <- a x + y, x <- b y + x (Vaxpy_Serial: its unit factors unscaled).
+  const auto axpy = [&](double c, const double* v, const double* w) {  // z = w + c v, z is w
+    if (c == 1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = w[i] + v[i];
+    } else if (c == -1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = w[i] - v[i];
+    } else {
+      for (idx i = 0; i < n; ++i) zd[i] = w[i] + c * v[i];
+    }
+  };
+  if (b == 1.0 && z == y) return axpy(a, xd, yd);
+  if (a == 1.0 && z == x) return axpy(b, yd, xd);
+  if (a == 1.0 && b == 1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
+  } else if (a == 1.0 && b == -1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = xd[i] - yd[i];
+  } else if (a == -1.0 && b == 1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = yd[i] - xd[i];
+  } else if (a == 1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] + xd[i];
+  } else if (b == 1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + yd[i];
+  } else if (a == -1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] - xd[i];
+  } else if (b == -1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] - yd[i];
+  } else if (a == b) {
     for (idx i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
   } else if (a == -b) {
     for (idx i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
-  } else if (a == 1.0 || b == 1.0 || a == -1.0 || b == -1.0) {
-    // N_VLinearSum_Serial's VLin1/VLin2/axpy forms: c v1 +- v2 with the unit term unscaled.
-    if (b == 1.0) {
-      for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + yd[i];
-    } else if (a == 1.0) {
-      for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] + xd[i];
-    } else if (b == -1.0) {
-      for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] - yd[i];
-    } else {
-      for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] - xd[i];
-    }
   } else {
     for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
   }
@@ -211,14 +230,23 @@ void div(N_Vector x, N_Vector y, N_Vector z) {
   for (idx i = 0, n = len(z); i < n; ++i) zd[i] = xd[i] / yd[i];
 }
 
+/// N_VScale_Serial's cases: in place x <- x c, a copy for c = 1, a negation for c = -1 (which
+/// flips the sign of a NaN, as c x would not), c x otherwise.
 void scale(double c, N_Vector x, N_Vector z) {
   if (c == 1.0) {  // a copy (N_VScale(ONE, x, z)): the most frequent call of all
-    copy(x, z);
+    if (z != x) copy(x, z);
     return;
   }
   double* zd = wr(z, z == x);
   const double* xd = rd(x);
-  for (idx i = 0, n = len(z); i < n; ++i) zd[i] = c * xd[i];
+  const idx n = len(z);
+  if (z == x) {
+    for (idx i = 0; i < n; ++i) zd[i] = xd[i] * c;
+  } else if (c == -1.0) {
+    for (idx i = 0; i < n; ++i) zd[i] = -xd[i];
+  } else {
+    for (idx i = 0; i < n; ++i) zd[i] = c * xd[i];
+  }
 }
 
 void abs_(N_Vector x, N_Vector z) {
@@ -239,25 +267,37 @@ void add_const(N_Vector x, double b, N_Vector z) {
   for (idx i = 0, n = len(z); i < n; ++i) zd[i] = xd[i] + b;
 }
 
-/// sum_i f(i) with four partial sums (independent dependency chains).
-template <class F>
-double sum4(idx n, F f) {
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  idx i = 0;
-  for (; i + 4 <= n; i += 4) {
-    s0 += f(i);
-    s1 += f(i + 1);
-    s2 += f(i + 2);
-    s3 += f(i + 3);
+/// How the reductions sum: four partial sums (independent dependency chains; the explicit
+/// adapter), or one sequential sum from i = 0, SUNDIALS' own order, so that the results are
+/// bitwise those of the packaged operations (use_exact_serial_ops; the implicit adapters).
+enum class Sums { four_partial, sequential };
+
+/// sum_i f(i) in the order kSums says.
+template <Sums kSums, class F>
+double sum_of(idx n, F f) {
+  if constexpr (kSums == Sums::sequential) {
+    double s = 0;
+    for (idx i = 0; i < n; ++i) s += f(i);
+    return s;
+  } else {
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    idx i = 0;
+    for (; i + 4 <= n; i += 4) {
+      s0 += f(i);
+      s1 += f(i + 1);
+      s2 += f(i + 2);
+      s3 += f(i + 3);
+    }
+    for (; i < n; ++i) s0 += f(i);
+    return (s0 + s1) + (s2 + s3);
   }
-  for (; i < n; ++i) s0 += f(i);
-  return (s0 + s1) + (s2 + s3);
 }
 
+template <Sums kSums>
 double dot(N_Vector x, N_Vector y) {
   const double* xd = rd(x);
   const double* yd = rd(y);
-  return sum4(len(x), [&](idx i) { return xd[i] * yd[i]; });
+  return sum_of<kSums>(len(x), [&](idx i) { return xd[i] * yd[i]; });
 }
 
 double max_norm(N_Vector x) {
@@ -267,6 +307,7 @@ double max_norm(N_Vector x) {
   return m;
 }
 
+template <Sums kSums>
 double wsqrsum(N_Vector x, N_Vector w) {
   const double* xd = rd(x);
   if (const double* c = constant_of(w)) {
@@ -275,41 +316,50 @@ double wsqrsum(N_Vector x, N_Vector w) {
     // weights are constant (ErkIntegrator::fixed_step_weights), and ERKStep takes this norm
     // of yn every step.
     const double cw = *c;
-    return sum4(len(x), [&](idx i) {
+    return sum_of<kSums>(len(x), [&](idx i) {
       const double p = xd[i] * cw;
       return p * p;
     });
   }
   const double* wd = rd(w);
-  return sum4(len(x), [&](idx i) {
+  return sum_of<kSums>(len(x), [&](idx i) {
     const double p = xd[i] * wd[i];
     return p * p;
   });
 }
 
+/// SUNDIALS adds only the entries with id_i > 0; adding 0.0 for the others gives the same
+/// bits (the sum of squares starts at +0 and never becomes -0).
+template <Sums kSums>
 double wsqrsum_mask(N_Vector x, N_Vector w, N_Vector id) {
   const double* xd = rd(x);
   const double* wd = rd(w);
   const double* md = rd(id);
-  return sum4(len(x), [&](idx i) {
+  return sum_of<kSums>(len(x), [&](idx i) {
     const double p = xd[i] * wd[i];
     return md[i] > 0.0 ? p * p : 0.0;
   });
 }
 
+template <Sums kSums>
 double wrms_norm(N_Vector x, N_Vector w) {
-  return std::sqrt(wsqrsum(x, w) / static_cast<double>(len(x)));
+  return std::sqrt(wsqrsum<kSums>(x, w) / static_cast<double>(len(x)));
 }
 
+template <Sums kSums>
 double wrms_norm_mask(N_Vector x, N_Vector w, N_Vector id) {
-  return std::sqrt(wsqrsum_mask(x, w, id) / static_cast<double>(len(x)));
+  return std::sqrt(wsqrsum_mask<kSums>(x, w, id) / static_cast<double>(len(x)));
 }
 
-double wl2_norm(N_Vector x, N_Vector w) { return std::sqrt(wsqrsum(x, w)); }
+template <Sums kSums>
+double wl2_norm(N_Vector x, N_Vector w) {
+  return std::sqrt(wsqrsum<kSums>(x, w));
+}
 
+template <Sums kSums>
 double l1_norm(N_Vector x) {
   const double* xd = rd(x);
-  return sum4(len(x), [&](idx i) { return std::abs(xd[i]); });
+  return sum_of<kSums>(len(x), [&](idx i) { return std::abs(xd[i]); });
 }
 
 double min_(N_Vector x) {
@@ -408,19 +458,27 @@ int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
     return 0;
   }
   const idx n = len(x);
+  // N_VScaleAddMulti_Serial: with the same array for Y and Z, Z_i += a_i x (operand order
+  // z + a x); otherwise Z_i = a_i x + Y_i.
+  const bool in_place = Y == Z;
   for (int i = 0; i < nvec; ++i) {
     double* zd = wr(Z[i], Z[i] == x || Z[i] == Y[i]);
     const double* xd = rd(x);
     const double* yd = rd(Y[i]);
     const double ai = a[i];
-    for (idx j = 0; j < n; ++j) zd[j] = ai * xd[j] + yd[j];
+    if (in_place) {
+      for (idx j = 0; j < n; ++j) zd[j] = yd[j] + ai * xd[j];
+    } else {
+      for (idx j = 0; j < n; ++j) zd[j] = ai * xd[j] + yd[j];
+    }
   }
   return 0;
 }
 
+template <Sums kSums>
 int dot_multi(int nvec, N_Vector x, N_Vector* Y, double* d) {
   if (nvec < 1) return -1;
-  for (int i = 0; i < nvec; ++i) d[i] = dot(x, Y[i]);
+  for (int i = 0; i < nvec; ++i) d[i] = dot<kSums>(x, Y[i]);
   return 0;
 }
 
@@ -550,6 +608,7 @@ void print_file(N_Vector v, FILE* f) {
   N_VPrintFile_Serial(v, f);
 }
 
+template <Sums kSums>
 void set_fast_ops(N_Vector_Ops o) {
   o->nvlinearsum = linear_sum;
   o->nvconst = constant;
@@ -559,23 +618,23 @@ void set_fast_ops(N_Vector_Ops o) {
   o->nvabs = abs_;
   o->nvinv = inv;
   o->nvaddconst = add_const;
-  o->nvdotprod = dot;
+  o->nvdotprod = dot<kSums>;
   o->nvmaxnorm = max_norm;
-  o->nvwrmsnorm = wrms_norm;
-  o->nvwrmsnormmask = wrms_norm_mask;
+  o->nvwrmsnorm = wrms_norm<kSums>;
+  o->nvwrmsnormmask = wrms_norm_mask<kSums>;
   o->nvmin = min_;
-  o->nvwl2norm = wl2_norm;
-  o->nvl1norm = l1_norm;
+  o->nvwl2norm = wl2_norm<kSums>;
+  o->nvl1norm = l1_norm<kSums>;
   o->nvcompare = compare;
   o->nvlinearcombination = linear_combination;
   o->nvscaleaddmulti = scale_add_multi;
-  o->nvdotprodmulti = dot_multi;
-  o->nvdotprodlocal = dot;
+  o->nvdotprodmulti = dot_multi<kSums>;
+  o->nvdotprodlocal = dot<kSums>;
   o->nvmaxnormlocal = max_norm;
   o->nvminlocal = min_;
-  o->nvl1normlocal = l1_norm;
-  o->nvwsqrsumlocal = wsqrsum;
-  o->nvwsqrsummasklocal = wsqrsum_mask;
+  o->nvl1normlocal = l1_norm<kSums>;
+  o->nvwsqrsumlocal = wsqrsum<kSums>;
+  o->nvwsqrsummasklocal = wsqrsum_mask<kSums>;
 }
 
 /// A deferred vector of n entries (own, uninitialised data) with the operations of ops_from
@@ -592,7 +651,7 @@ N_Vector new_with_data(SUNContext ctx, idx n, N_Vector ops_from) {
     std::free(v->content);  // N_VNewEmpty_Serial's content (malloc'd): replaced below
     v->content = nullptr;
     N_Vector_Ops o = v->ops;
-    set_fast_ops(o);
+    set_fast_ops<Sums::four_partial>(o);
     o->nvclone = clone_deferred;
     o->nvcloneempty = clone_empty_deferred;
     o->nvdestroy = destroy_deferred;
@@ -611,7 +670,7 @@ N_Vector new_with_data(SUNContext ctx, idx n, N_Vector ops_from) {
     o->nvwrmsnormmaskvectorarray = wrms_norm_mask_array;
     o->nvscaleaddmultivectorarray = scale_add_multi_array;
     o->nvlinearcombinationvectorarray = linear_combination_array;
-    o->nvdotprodmultilocal = dot_multi;
+    o->nvdotprodmultilocal = dot_multi<Sums::four_partial>;
     o->nvdotprodmultiallreduce = nullptr;  // serial: no communication
     o->nvbufsize = nullptr;                // (packing for MPI transfers: not for these)
     o->nvbufpack = nullptr;
@@ -632,8 +691,20 @@ N_Vector new_with_data(SUNContext ctx, idx n, N_Vector ops_from) {
 void use_fast_serial_ops(N_Vector v) {
   if (N_VGetVectorID(v) != SUNDIALS_NVEC_SERIAL || deferred(v))
     throw std::logic_error("use_fast_serial_ops: not a plain serial N_Vector");
-  set_fast_ops(v->ops);
+  set_fast_ops<Sums::four_partial>(v->ops);
 }
+
+void use_exact_serial_ops(N_Vector v) {
+  if (N_VGetVectorID(v) != SUNDIALS_NVEC_SERIAL || deferred(v))
+    throw std::logic_error("use_exact_serial_ops: not a plain serial N_Vector");
+  set_fast_ops<Sums::sequential>(v->ops);
+}
+
+namespace {
+std::atomic<bool> g_compiled_exact_ops{true};
+}
+void set_compiled_exact_ops(bool on) { g_compiled_exact_ops = on; }
+bool compiled_exact_ops() { return g_compiled_exact_ops; }
 
 N_Vector new_deferred_vector(sunindextype n, SUNContext ctx) {
   if (n < 0) throw std::invalid_argument("new_deferred_vector: negative length");

@@ -41,8 +41,23 @@ inline std::span<const double> const_view(N_Vector v) {
 /// its special cases (e.g. N_VLinearSum with a == b computes a (x + y)); sums (dot products,
 /// weighted norms) use four partial sums, so they differ from SUNDIALS' sequential sum in
 /// round-off only, which is why only the explicit adapter uses them (SundialsIntegrator::
-/// fast_vector_ops). Call after N_VEnableFusedOps_Serial (which it overrides in part).
+/// fast_vector_ops; the others use use_exact_serial_ops). Call after N_VEnableFusedOps_Serial
+/// (which it overrides in part).
 void use_fast_serial_ops(N_Vector v);
+
+/// The same compiled operations with every sum taken sequentially from the first entry, in
+/// SUNDIALS' own order, so that every result is bitwise that of the packaged operations
+/// (tests/test_nvector.cpp compares them op by op and over whole implicit runs): the implicit,
+/// IMEX, MRI and CVODE adapters use these, whose Newton-Krylov solves at the edge of
+/// convergence must see the packaged round-off. The element-wise operations are 8-38x and the
+/// sums about 4x faster than the packaged ones (a sequential sum is bound by the latency of
+/// its additions). Call after N_VEnableFusedOps_Serial.
+void use_exact_serial_ops(N_Vector v);
+/// Whether those adapters install use_exact_serial_ops (default: yes). A process-wide switch
+/// for tests and benchmarks that compare them with the packaged operations; it applies from
+/// the next Integrator::init.
+void set_compiled_exact_ops(bool on);
+bool compiled_exact_ops();
 
 /// A serial N_Vector of n entries with the operations of use_fast_serial_ops (fused ones
 /// included) whose copies are deferred: N_VScale(1, x, z) between two of them moves no data

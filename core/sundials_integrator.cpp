@@ -63,7 +63,11 @@ void SundialsIntegrator::init(Discretisation& d, double t0, std::span<const doub
     // studies/bench/RESULTS.md). Every vector the solver clones from y_ inherits the setting.
     if (N_VEnableFusedOps_Serial(y_.get(), SUNTRUE) != 0)
       throw std::runtime_error("N_VEnableFusedOps_Serial failed");
-    if (fast_vector_ops()) sundials::use_fast_serial_ops(y_.get());
+    if (fast_vector_ops()) {
+      sundials::use_fast_serial_ops(y_.get());
+    } else if (sundials::compiled_exact_ops()) {
+      sundials::use_exact_serial_ops(y_.get());  // the packaged bits, compiled
+    }
   }
   std::copy(y0.begin(), y0.end(), sundials::view(y_.get()).begin());
   const std::vector<double> atol = absolute_tolerances(d, t0, y0, opt_.atol);

@@ -14,7 +14,9 @@
 //     ARKODE's interpolation at t_stop (a pass over four vectors per interval);
 //   - fused vector operations are enabled on the serial N_Vectors (one pass per linear
 //     combination instead of one per term); the explicit adapter's vectors are deferred-copy
-//     vectors with compiled operations (sundials::new_deferred_vector, core/nvector_fast.cpp);
+//     vectors with compiled operations (sundials::new_deferred_vector, core/nvector_fast.cpp),
+//     the other adapters' plain serial vectors with compiled operations that give the
+//     packaged bits (sundials::use_exact_serial_ops);
 //   - post-step (FCT): a *SetPostprocessStepFn callback calls d.post_step(t, dt, V^n, V~)
 //     with V^n the previous accepted (corrected) state. Fixed steps keep it without a copy:
 //     the state lives in two N_Vectors used in turn as the solver's output vector (yout,
@@ -66,7 +68,9 @@ class SundialsIntegrator : public Integrator {
   /// at a fixed step on the FD impact are sensitive to the round-off of the reductions
   /// (measured: with the four-partial-sum dot products, ark_imex's first Newton solve at the
   /// elastic limit no longer converges and the set of DIRK tables that fail changes), so they
-  /// keep SUNDIALS' own vector operations, bit for bit as packaged.
+  /// get the compiled operations with SUNDIALS' own sequential sums instead
+  /// (sundials::use_exact_serial_ops): bit for bit the packaged results, 5.8x less solve time
+  /// on an SDIRK run of the FD impact, whose Gram-Schmidt dot products dominated it.
   virtual bool fast_vector_ops() const { return false; }
   /// True when the postprocess callback (and so d.post_step) is registered.
   virtual bool registers_post_step() const { return properties().post_step_hook; }

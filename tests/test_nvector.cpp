@@ -1,6 +1,8 @@
-// The serial N_Vector layer of the explicit ARKODE adapter (core/nvector_span.hpp,
+// The serial N_Vector layer of the SUNDIALS adapters (core/nvector_span.hpp,
 // core/nvector_fast.cpp): deferred copies must behave exactly as eager ones, and ERKStep must
-// give the same bits with them as without, while moving fewer vectors.
+// give the same bits with them as without, while moving fewer vectors; the compiled operations
+// of the implicit adapters must give the packaged operations' bits, op by op and over whole
+// implicit, IMEX, multirate and CVODE runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -364,6 +366,224 @@ method: {spacing: 1e-3}
   // Every registered discretisation is among those above (a new one must be added here).
   for (const std::string& name : fctlab::discretisations().names())
     EXPECT_TRUE(name == "fd" || name == "sph" || name == "fv") << name << " is not checked";
+}
+
+}  // namespace
+
+// ---- compiled operations with SUNDIALS' own sums: the packaged bits --------------------------
+
+namespace {
+
+/// Bit for bit, except that any two NaNs match: which NaN an operation with two NaN operands
+/// returns depends on their order, which the compiler may swap (a * b for b * a), so the sign
+/// and payload of a NaN are not part of the contract. Signed zeros and infinities are.
+bool same_value_bits(double a, double b) {
+  return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, sizeof a) == 0;
+}
+bool same_value_bits(std::span<const double> a, std::span<const double> b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!same_value_bits(a[i], b[i])) return false;
+  return true;
+}
+
+/// Every operation of use_exact_serial_ops against the packaged serial one on the same data,
+/// in random sequences with aliasing, zeros, infinities and NaNs (divisions by zero) and
+/// SUNDIALS' special cases: vectors and scalar results must agree bit for bit after every
+/// operation (same_value_bits).
+TEST(ExactOps, EveryOperationGivesThePackagedBits) {
+  const fs::Context ctx = new_context();
+  ASSERT_NE(ctx, nullptr);
+  constexpr sunindextype n = 53;
+  constexpr int nv = 7;
+  fs::Vector packed_proto(N_VNew_Serial(n, ctx.get()));
+  fs::Vector exact_proto(N_VNew_Serial(n, ctx.get()));
+  N_VEnableFusedOps_Serial(packed_proto.get(), SUNTRUE);
+  N_VEnableFusedOps_Serial(exact_proto.get(), SUNTRUE);
+  fs::use_exact_serial_ops(exact_proto.get());
+  ASSERT_NE(exact_proto->ops->nvdotprod, packed_proto->ops->nvdotprod);
+  std::vector<fs::Vector> p, e;
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto fill = [&](int k) {
+    auto a = fs::view(p[k].get());
+    auto b = fs::view(e[k].get());
+    for (sunindextype i = 0; i < n; ++i) a[i] = b[i] = (i % 11 == 0 ? 0.0 : u(rng));
+  };
+  for (int k = 0; k < nv; ++k) {
+    p.emplace_back(N_VClone(packed_proto.get()));
+    e.emplace_back(N_VClone(exact_proto.get()));
+    fill(k);
+  }
+  std::uniform_int_distribution<int> pick(0, nv - 1), op(0, 17);
+  int scalars = 0;
+  for (int step = 0; step < 20000; ++step) {
+    const int o = op(rng);
+    const int x = pick(rng), y = pick(rng), z = pick(rng), w = pick(rng);
+    const double a = u(rng), b = u(rng);
+    const auto both = [&](auto f) {
+      f(p);
+      f(e);
+    };
+    const auto scalar = [&](auto f) {
+      const double sp = f(p), se = f(e);
+      ++scalars;
+      ASSERT_TRUE(same_value_bits(sp, se)) << "op " << o << " step " << step << ": " << sp << " " << se;
+    };
+    switch (o) {
+      case 0: {
+        const double bb = step % 4 == 0 ? a : (step % 4 == 1 ? -a : (step % 4 == 2 ? 1.0 : b));
+        const double aa = step % 5 == 0 ? 1.0 : (step % 5 == 1 ? -1.0 : a);
+        both([&](auto& v) { N_VLinearSum(aa, v[x].get(), bb, v[y].get(), v[z].get()); });
+        break;
+      }
+      case 1:
+        both([&](auto& v) { N_VScale(step % 3 == 0 ? 1.0 : (step % 3 == 1 ? -1.0 : a), v[x].get(), v[z].get()); });
+        break;
+      case 2:
+        both([&](auto& v) { N_VConst(a, v[z].get()); });
+        break;
+      case 3:
+        both([&](auto& v) { N_VProd(v[x].get(), v[y].get(), v[z].get()); });
+        break;
+      case 4:  // (a zero divisor gives the same infinity or NaN in both)
+        both([&](auto& v) { N_VDiv(v[x].get(), v[y].get(), v[z].get()); });
+        break;
+      case 5:
+        both([&](auto& v) { N_VAbs(v[x].get(), v[z].get()); });
+        break;
+      case 6:
+        both([&](auto& v) { N_VInv(v[x].get(), v[z].get()); });
+        break;
+      case 7:
+        both([&](auto& v) { N_VAddConst(v[x].get(), a, v[z].get()); });
+        break;
+      case 8:
+        both([&](auto& v) { N_VCompare(std::abs(a), v[x].get(), v[z].get()); });
+        break;
+      case 9:
+        scalar([&](auto& v) { return N_VDotProd(v[x].get(), v[y].get()); });
+        break;
+      case 10:
+        scalar([&](auto& v) { return N_VWrmsNorm(v[x].get(), v[y].get()); });
+        scalar([&](auto& v) { return N_VWL2Norm(v[x].get(), v[y].get()); });
+        break;
+      case 11:
+        scalar([&](auto& v) { return N_VWrmsNormMask(v[x].get(), v[y].get(), v[w].get()); });
+        scalar([&](auto& v) { return N_VWSqrSumMaskLocal(v[x].get(), v[y].get(), v[w].get()); });
+        break;
+      case 12:
+        scalar([&](auto& v) { return N_VL1Norm(v[x].get()); });
+        scalar([&](auto& v) { return N_VMaxNorm(v[x].get()); });
+        scalar([&](auto& v) { return N_VMin(v[x].get()); });
+        break;
+      case 13: {  // linear combinations of 1..10 terms, z possibly among them (first or not)
+        const int m = 1 + step % 10;
+        std::vector<int> terms(static_cast<std::size_t>(m));
+        for (int& t : terms) t = pick(rng);
+        if (step % 3 == 0) terms[0] = z;
+        std::vector<double> c(static_cast<std::size_t>(m));
+        for (double& ci : c) ci = u(rng);
+        if (step % 2 == 0) c[0] = 1.0;
+        both([&](auto& v) {
+          std::vector<N_Vector> X;
+          for (int t : terms) X.push_back(v[static_cast<std::size_t>(t)].get());
+          N_VLinearCombination(m, c.data(), X.data(), v[z].get());
+        });
+        break;
+      }
+      case 14: {  // Z_i = a_i x + Y_i, Z_i sometimes Y_i
+        const int m = 1 + step % 3;
+        std::vector<double> c(static_cast<std::size_t>(m));
+        for (double& ci : c) ci = u(rng);
+        both([&](auto& v) {
+          std::vector<N_Vector> Y, Z;
+          for (int i = 0; i < m; ++i) {
+            Y.push_back(v[(y + i) % nv].get());
+            Z.push_back(step % 2 == 0 ? Y.back() : v[(z + i) % nv].get());
+          }
+          N_VScaleAddMulti(m, c.data(), v[x].get(), Y.data(), Z.data());
+        });
+        break;
+      }
+      case 15: {  // several dot products at once (classical Gram-Schmidt)
+        const int m = 1 + step % 4;
+        std::vector<double> dp(static_cast<std::size_t>(m)), de(dp.size());
+        std::vector<N_Vector> Yp, Ye;
+        for (int i = 0; i < m; ++i) {
+          Yp.push_back(p[(y + i) % nv].get());
+          Ye.push_back(e[(y + i) % nv].get());
+        }
+        N_VDotProdMulti(m, p[x].get(), Yp.data(), dp.data());
+        N_VDotProdMulti(m, e[x].get(), Ye.data(), de.data());
+        ASSERT_TRUE(same_value_bits(dp, de)) << "step " << step;
+        break;
+      }
+      case 16:
+        scalar([&](auto& v) { return N_VWSqrSumLocal(v[x].get(), v[y].get()); });
+        break;
+      case 17:
+        fill(z);
+        break;
+    }
+    if (::testing::Test::HasFatalFailure()) return;
+    for (int k = 0; k < nv; ++k)
+      ASSERT_TRUE(same_value_bits(fs::view(p[k].get()), fs::view(e[k].get()))) << "vector " << k << " after op " << o << ", step " << step;
+    if (step % 40 == 39) {  // keep the values bounded
+      for (int k = 0; k < nv; ++k) fill(k);
+    }
+  }
+  EXPECT_GT(scalars, 5000);
+}
+
+/// The final state of a small FD flyer run (its whole state vector) with `integrator`.
+std::vector<double> implicit_run(const std::string& integrator, const std::string& stabilisation,
+                                 const std::string& interfaces, bool exact_ops,
+                                 long* linear_iterations) {
+  fctlab::register_everything();
+  fs::set_compiled_exact_ops(exact_ops);
+  const std::string scene = R"(scene: exact_ops
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+bodies:
+  - {name: flyer,  material: steel, from: -0.02, to: 0.0, velocity: 50}
+  - {name: target, material: steel, from: 0.0,   to: 0.05}
+output: {times: [8e-6]}
+method: {discretisation: fd, spacing: 1e-3}
+)";
+  fctlab::Simulation sim = fctlab::build_simulation(fctlab::read_scene(fctlab::load_scene_string(
+      scene, "exact_ops.yaml",
+      {"method.integrator.name=" + integrator, "method.stabilisation=" + stabilisation,
+       "interfaces=" + interfaces})));
+  const fctlab::RunResult r = fctlab::run_simulation(sim, fctlab::RunOptions{"", true});
+  fs::set_compiled_exact_ops(true);
+  EXPECT_EQ(r.status, "completed") << r.message;
+  *linear_iterations = r.stats.linear_iterations;
+  const auto y = sim.integrator->state();
+  return {y.begin(), y.end()};
+}
+
+/// Whole implicit, IMEX, multirate and CVODE runs on the FD impact, where the Newton-Krylov
+/// solves are near the edge of convergence: bitwise the same with the compiled operations as
+/// with the packaged ones (the reason the adapters may use them at all).
+TEST(ExactOps, ImplicitRunsAreBitwiseThoseOfThePackagedOperations) {
+  struct Case {
+    const char* integrator;
+    const char* stabilisation;
+    const char* interfaces;  // CVODE has no post-step hook, so no separable contact
+  };
+  for (const Case c : {Case{"ARKODE_SDIRK_2_1_2", "none", "separable"},
+                       Case{"ARKODE_KVAERNO_4_2_3", "fct", "separable"},
+                       Case{"ark_imex", "viscosity", "separable"}, Case{"mri", "viscosity", "separable"},
+                       Case{"cvode_bdf", "viscosity", "bonded"}, Case{"cvode_adams", "none", "bonded"}}) {
+    SCOPED_TRACE(std::string(c.integrator) + " " + c.stabilisation);
+    long lin_compiled = 0, lin_packaged = 0;
+    const auto compiled = implicit_run(c.integrator, c.stabilisation, c.interfaces, true, &lin_compiled);
+    const auto packaged = implicit_run(c.integrator, c.stabilisation, c.interfaces, false, &lin_packaged);
+    ASSERT_GT(compiled.size(), 100u);
+    EXPECT_TRUE(same_bits(compiled, packaged));
+    EXPECT_EQ(lin_compiled, lin_packaged);
+  }
 }
 
 }  // namespace
