@@ -63,8 +63,11 @@ namespace fctlab {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// Guard against run-away reverberation (each front costs 4 doubles).
-constexpr std::size_t kMaxFronts = 20'000'000;
+/// Guard against run-away reverberation (each front costs about 40 bytes with its queue
+/// entry: 5e6 fronts, about 200 MB and 2 s). Measured on the fuzzing sweep of 2026-12-17: a
+/// steel / PMMA / steel sandwich of 1 cm layers, bonded, passes it after about 1500 transits
+/// of the middle layer; the shipped scenes stay far below it.
+constexpr std::size_t kMaxFronts = 5'000'000;
 
 /// A piecewise-constant signal history h(tau): h = val[k] for tau[k] <= tau < tau[k+1], with the
 /// sentinel tau[0] = -inf holding the initial value. c1[k], c2[k] are the integrals of h and h^2
@@ -258,7 +261,7 @@ void ExactSolution::Impl::emit(History& h, double t, double value, double tol, i
   h.append(t, value);
   queue.emplace(t + delay, Event{target_node, false, 0});
   if (++fronts > kMaxFronts) {
-    throw NumericalError(fmt::format(
+    throw ExactTooCostly(fmt::format(
         "exact solution: more than {} wave fronts by t = {} s; the scene reverberates too much "
         "for wave tracking",
         kMaxFronts, t));

@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <memory>
 #include <utility>
+#include <stdexcept>
 #include <vector>
 
 #include "core/scene.hpp"
@@ -29,6 +30,14 @@ struct Jump {
   double X = 0;      ///< reference position, m
   double left = 0;   ///< value just left of X
   double right = 0;  ///< value just right of X
+};
+
+/// Thrown by the queries of ExactSolution when tracking the waves up to the asked time would
+/// take more fronts than the budget (a scene of bonded layers that reverberates for thousands
+/// of transits): the exact solution is a diagnostic, so a run drops it and goes on (core/run).
+class ExactTooCostly : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 class ExactSolution {
@@ -59,7 +68,8 @@ class ExactSolution {
   double gap(int b, double t) const;
 
   /// Computes the wave pattern up to time t (s). Every query calls it; calling it once with
-  /// the last time of interest moves the whole cost to one place. The solution is extended
+  /// the last time of interest moves the whole cost to one place. Throws ExactTooCostly past
+  /// the budget of wave fronts (about 200 MB); query it no more after that. The solution is extended
   /// lazily and cached (not thread-safe; copies share the cache).
   void extend_to(double t) const;
   /// Number of wave fronts emitted so far at ends and interfaces (a cost measure).

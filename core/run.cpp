@@ -57,10 +57,24 @@ nlohmann::json to_json(const YAML::Node& n) {
 /// stays free for the one message of a failure, CONTRACT.md).
 enum class ProgressMode { none, terminal, log };
 
+/// The run's exact solution while it is affordable: a scene whose waves reverberate past the
+/// tracker's budget (ExactTooCostly) loses it, with the reason kept for the summary, and the
+/// run goes on without errors from then on (the exact solution is a diagnostic, not the run).
+struct ExactTracker {
+  const ExactSolution* exact = nullptr;  ///< null: none, or abandoned
+  std::string abandoned;                 ///< why and when it was dropped (empty: it was not)
+  double abandoned_at = 0;               ///< run time at which it was dropped, s
+  void abandon(const ExactTooCostly& e, double t) {
+    exact = nullptr;
+    abandoned = e.what();
+    abandoned_at = t;
+  }
+};
+
 /// Per-step checks (always on, O(N)): finite state, interruption; and the progress line.
 class RunObserver final : public StepObserver {
  public:
-  RunObserver(const Discretisation& d, const ExactSolution* exact, double e0, double t_end,
+  RunObserver(const Discretisation& d, ExactTracker& exact, double e0, double t_end,
               ProgressMode progress, double log_interval)
       : d_(d), exact_(exact), e0_(e0), fields_(d.fields()), t_end_(t_end), progress_(progress),
         log_interval_(log_interval), start_(Clock::now()), last_(start_) {}
@@ -146,8 +160,17 @@ class RunObserver final : public StepObserver {
   /// dispersion or diffusion, holds more than twice it.
   void check_energy(double t, long step, std::span<const double> y) {
     const double e = d_.totals(y).energy();
-    if (exact_) exact_peak_ = std::max(exact_peak_, exact_->energy(t));
-    const double ref = exact_ ? 2.0 * std::max(exact_peak_, e0_) : 100.0 * e0_;
+    if (exact_.exact) {
+      try {
+        exact_peak_ = std::max(exact_peak_, exact_.exact->energy(t));
+      } catch (const ExactTooCostly& err) {
+        exact_.abandon(err, t);
+      }
+    }
+    // Without an exact solution (none, or dropped), 100 x the largest reference energy known.
+    const bool exact_ref = exact_.exact != nullptr;
+    const double ref = exact_ref ? 2.0 * std::max(exact_peak_, e0_)
+                                 : 100.0 * std::max(exact_peak_, e0_);
     if (!(ref > 0) || e <= ref) return;
     const FieldRange v = d_.kick_range();
     std::size_t worst = v.offset;
@@ -157,7 +180,11 @@ class RunObserver final : public StepObserver {
         "instability detected at t = {:.6e} s, step {}: total energy {:.4e} J/m^2 exceeds {:.4e} "
         "({}); largest |{}| = {:.4e} at index {} of {} (discretisation {}){}",
         t, step, e, ref,
-        exact_ ? "twice the largest exact energy so far" : "100 x the initial energy", v.name,
+        exact_ref ? "twice the largest exact energy so far"
+                  : (exact_peak_ > e0_ ? "100 x the largest exact energy before the exact "
+                                         "solution was dropped"
+                                       : "100 x the initial energy"),
+        v.name,
         std::abs(y[worst]), worst - v.offset, v.size, d_.name(), hint_));
   }
 
@@ -182,7 +209,7 @@ class RunObserver final : public StepObserver {
   }
 
   const Discretisation& d_;
-  const ExactSolution* exact_;
+  ExactTracker& exact_;
   double e0_;
   double exact_peak_ = 0;  ///< largest exact energy at the checks so far, J/m^2
   std::vector<FieldRange> fields_;
@@ -307,8 +334,9 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   const ProgressMode progress = options.quiet ? ProgressMode::none
                                 : tty         ? ProgressMode::terminal
                                               : ProgressMode::log;
-  RunObserver observer(d, sim.exact ? &*sim.exact : nullptr, r.initial.energy(), s.end_time,
-                       progress, options.log_interval);
+  ExactTracker exact;
+  if (sim.exact) exact.exact = &*sim.exact;
+  RunObserver observer(d, exact, r.initial.energy(), s.end_time, progress, options.log_interval);
   RunTimers timers;
   if (options.timers) observer.time_checks(&timers.checks);
   observer.set_hint(fmt::format(
@@ -347,15 +375,23 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       const auto out_start = Clock::now();
       const auto prof = d.profile(integ.state());
       table.append(T, prof, body_names);
-      if (sim.exact) {
-        for (Field f : {Field::velocity, Field::stress}) {
-          r.errors.push_back(measure_error(prof, *sim.exact, f, T, s.method.spacing));
-          exact_text += exact_breakpoints(*sim.exact, s, f, T);
+      if (exact.exact) {
+        try {
+          std::vector<FieldError> errors;
+          std::string breakpoints;
+          for (Field f : {Field::velocity, Field::stress}) {
+            errors.push_back(measure_error(prof, *exact.exact, f, T, s.method.spacing));
+            breakpoints += exact_breakpoints(*exact.exact, s, f, T);
+          }
+          r.errors.insert(r.errors.end(), errors.begin(), errors.end());
+          exact_text += breakpoints;
+        } catch (const ExactTooCostly& e) {
+          exact.abandon(e, T);
         }
       }
       if (write) {
         write_atomic(options.out_dir / "profiles.csv", table.text());
-        if (sim.exact) write_atomic(options.out_dir / "exact.csv", exact_text);
+        if (sim.exact) write_atomic(options.out_dir / "exact.csv", exact_text);  // (so far)
       }
       timers.output_seconds += std::chrono::duration<double>(Clock::now() - out_start).count();
     }
@@ -440,9 +476,26 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       {"kinetic_energy_final", r.final.kinetic_energy},
       {"strain_energy_final", r.final.strain_energy},
   };
+  if (exact.exact) {
+    try {
+      const double p = exact.exact->momentum(integ.time()), e = exact.exact->energy(integ.time());
+      j["conservation"]["exact_momentum_final"] = p;
+      j["conservation"]["exact_energy_final"] = e;
+    } catch (const ExactTooCostly& err) {
+      exact.abandon(err, integ.time());
+    }
+  }
   if (sim.exact) {
-    j["conservation"]["exact_momentum_final"] = sim.exact->momentum(integ.time());
-    j["conservation"]["exact_energy_final"] = sim.exact->energy(integ.time());
+    // Whether the errors cover the whole run: "dropped" when the wave tracking became too
+    // costly at some time (errors then cover the output times before it).
+    j["exact_solution"] = exact.abandoned.empty()
+                              ? nlohmann::json{{"status", "used"}}
+                              : nlohmann::json{{"status", "dropped"},
+                                               {"dropped_at", exact.abandoned_at},
+                                               {"reason", exact.abandoned}};
+    r.exact_dropped = exact.abandoned;
+  } else {
+    j["exact_solution"] = {{"status", "none"}};
   }
   r.summary = j;
   if (write) write_atomic(options.out_dir / "summary.json", j.dump(2) + "\n");

@@ -66,6 +66,9 @@ struct RunResult {
   Totals initial, final;
   nlohmann::json summary;
   std::optional<RunTimers> timers;  ///< with RunOptions::timers
+  /// Non-empty when the exact solution was dropped during the run (too costly to track; the
+  /// errors then cover only the output times before it): why and when.
+  std::string exact_dropped;
   int exit_status = 0;  ///< CONTRACT.md: 0, 1 (interrupted/other), 3 (numerical failure)
 };
 

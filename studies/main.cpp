@@ -70,6 +70,11 @@ int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std:
   for (const auto& w : sim.file.warnings()) std::fprintf(stderr, "fctlab: warning: %s\n", w.c_str());
   if (out.empty()) out = "out/" + sim.file.scene.name;
   RunResult r = run_simulation(sim, RunOptions{out, quiet, progress_every, timers});
+  if (!r.exact_dropped.empty()) {
+    std::fprintf(stderr, "fctlab: warning: %s: %s; the exact solution was dropped there, so the "
+                 "errors cover only the output times before it (summary.json exact_solution)\n",
+                 scene.c_str(), r.exact_dropped.c_str());
+  }
   // --plot draws whatever profiles the run wrote, also those of a failed or interrupted run.
   const bool plotted = plot && std::filesystem::exists(std::filesystem::path(out) / "profiles.csv");
   if (r.exit_status != 0) {

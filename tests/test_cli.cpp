@@ -225,6 +225,48 @@ TEST(Cli, TimersSplitTheSolveTimeByPhase) {
   EXPECT_GT(t["output_seconds"].get<double>(), 0.0);
 }
 
+// Bonded steel / PMMA / steel layers reverberate: tracking the exact waves for thousands of
+// transits passes the tracker's budget (5e6 fronts) at about 6.6 ms. The exact solution is a
+// diagnostic: the run completes, the errors cover the output times before that, summary.json
+// says where and why it was dropped, and stderr warns (found by fuzzing: the run failed with
+// status 3 and no summary after 10 s and 0.8 GB).
+TEST(Cli, ExactSolutionTooCostlyIsDroppedNotAFailure) {
+  const auto scene = write_file("sandwich.yaml", R"(scene: sandwich
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  pmma: {model: linear_elastic, density: 1190, bulk_modulus: 5.1e9, shear_modulus: 1.7e9}
+bodies:
+  - {name: a, material: steel, from: 0.0, to: 0.01, velocity: 10}
+  - {name: b, material: pmma, from: 0.01, to: 0.02}
+  - {name: c, material: steel, from: 0.02, to: 0.03}
+interfaces: bonded
+output: {times: [1e-3, 1e-2]}
+method: {discretisation: fd, spacing: 1e-3}
+)");
+  const fs::path out = scratch("sandwich");
+  Result r = fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("exact solution was dropped"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["status"], "completed");
+  ASSERT_TRUE(j.contains("exact_solution"));
+  EXPECT_EQ(j["exact_solution"]["status"], "dropped");
+  const double at = j["exact_solution"]["dropped_at"].get<double>();
+  EXPECT_GT(at, 1e-3);
+  EXPECT_LT(at, 1e-2);
+  ASSERT_EQ(j["errors"].size(), 2u);  // velocity and stress at 1 ms only
+  EXPECT_EQ(j["errors"][0]["time"].get<double>(), 1e-3);
+  EXPECT_FALSE(j["conservation"].contains("exact_energy_final"));
+  // Both output times are written.
+  const std::string prof = slurp(out / "profiles.csv");
+  EXPECT_NE(prof.find("\n0.01,"), std::string::npos);
+  // A scene the tracker affords says so.
+  const auto small = write_file("small.yaml", kSmall);
+  ASSERT_EQ(fctlab("run '" + small.string() + "' --quiet --out '" + out.string() + "'").status, 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(out / "summary.json"))["exact_solution"]["status"], "used");
+}
+
 // With stderr not a terminal (a batch log), a run writes full progress lines on stdout every
 // --progress-every seconds (0: every check, 64 steps) and nothing on stderr; --quiet none.
 TEST(Cli, RunInALogShowsProgressLinesOnStdout) {
