@@ -47,7 +47,10 @@ void ProfileTable::append(double t, const std::vector<ProfilePoint>& points,
   for (const auto& p : points) {
     const std::string& b =
         p.body >= 0 && p.body < static_cast<int>(names.size()) ? names[p.body] : "?";
-    text_ += fmt::format("{},{},{:.10g},{:.10g},{},{},{}\n", time, b, p.X, p.x, num(p.velocity),
+    // Positions in the shortest form that reads back as the same double: a body far from the
+    // origin (X = 1000 m, spacing 1 um) keeps distinct X and its displacement (10 digits
+    // merged neighbours and wrote x = X; found by fuzzing). The fields keep 10 digits.
+    text_ += fmt::format("{},{},{},{},{},{},{}\n", time, b, p.X, p.x, num(p.velocity),
                          num(p.stress), num(p.density));
   }
 }

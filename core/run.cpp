@@ -241,7 +241,7 @@ std::string exact_breakpoints(const ExactSolution& exact, const Scene& s, Field 
   const auto jumps = exact.jumps(f, t);
   for (const auto& b : s.bodies) {
     auto row = [&](double X, double v) {
-      out += fmt::format("{},{},{:.10g},{:.10g}\n", t, field_name(f), X, v);  // t exact
+      out += fmt::format("{},{},{},{:.10g}\n", t, field_name(f), X, v);  // t and X exact
     };
     const double eps = 1e-9 * b.length();
     row(b.from, exact.value(f, b.from + eps, t));
@@ -364,6 +364,25 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   std::vector<double> stops = s.output_times;
   if (stops.back() < s.end_time) stops.push_back(s.end_time);
   double solve = 0;
+  // profiles.csv and exact.csv are rewritten whole (atomically) after an output time when the
+  // time since their last write is at least kWriteRatio times what that write took, and always
+  // after the last output time and when the run ends early (failure, interruption): so that
+  // writing them costs a bounded fraction of the run instead of growing with the square of
+  // the number of output times (found by fuzzing: 2000 output times took 149 s for a 0.04 s
+  // solve), while a run killed outright loses at most the outputs since the last write.
+  constexpr double kWriteRatio = 10;
+  bool unwritten = false;
+  double last_write_cost = 0;  // s
+  Clock::time_point last_write_end{};
+  const auto write_outputs = [&] {
+    if (!write || !unwritten) return;
+    const auto w0 = Clock::now();
+    write_atomic(options.out_dir / "profiles.csv", table.text());
+    if (sim.exact) write_atomic(options.out_dir / "exact.csv", exact_text);  // (so far)
+    last_write_end = Clock::now();
+    last_write_cost = std::chrono::duration<double>(last_write_end - w0).count();
+    unwritten = false;
+  };
   try {
     for (double T : stops) {
       const auto t0 = Clock::now();
@@ -389,10 +408,9 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
           exact.abandon(e, T);
         }
       }
-      if (write) {
-        write_atomic(options.out_dir / "profiles.csv", table.text());
-        if (sim.exact) write_atomic(options.out_dir / "exact.csv", exact_text);  // (so far)
-      }
+      unwritten = true;
+      const double since = std::chrono::duration<double>(Clock::now() - last_write_end).count();
+      if (T >= s.output_times.back() || since >= kWriteRatio * last_write_cost) write_outputs();
       timers.output_seconds += std::chrono::duration<double>(Clock::now() - out_start).count();
     }
   } catch (const NumericalError& e) {
@@ -403,7 +421,14 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     r.status = "interrupted";
     r.message = fmt::format("interrupted by a signal at t = {:.6e} s", integ.time());
     r.exit_status = kExitOther;
+  } catch (...) {
+    try {
+      write_outputs();  // what the run finished, before the error goes on
+    } catch (...) {
+    }
+    throw;
   }
+  write_outputs();  // a failed or interrupted run's outputs not yet written
   observer.end_line();
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);

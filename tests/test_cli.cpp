@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -48,6 +49,13 @@ Result fctlab(const std::string& args) {
 }
 
 const std::string kScene = std::string(FCTLAB_SOURCE_DIR) + "/studies/scenes/flyer_impact.yaml";
+
+/// A time as YAML reads it back exactly (shortest round-trip form).
+std::string fmt_time(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", t);
+  return buf;
+}
 
 fs::path write_file(const std::string& name, const std::string& text) {
   const fs::path p = scratch("scenes") / name;
@@ -265,6 +273,70 @@ method: {discretisation: fd, spacing: 1e-3}
   const auto small = write_file("small.yaml", kSmall);
   ASSERT_EQ(fctlab("run '" + small.string() + "' --quiet --out '" + out.string() + "'").status, 0);
   EXPECT_EQ(nlohmann::json::parse(slurp(out / "summary.json"))["exact_solution"]["status"], "used");
+}
+
+// Many output times: the files are rewritten at a bounded rate, not after every output time,
+// and must still end up holding every one of them.
+TEST(Cli, ManyOutputTimesAreAllWritten) {
+  std::string times = "[";
+  for (int i = 1; i <= 300; ++i) times += (i > 1 ? ", " : "") + fmt_time(28e-6 * i / 300);
+  times += "]";
+  std::string text = kSmall;
+  text.replace(text.find("times: [10e-6, 28e-6]"), 21, "times: " + times);
+  const auto scene = write_file("many_times.yaml", text);
+  const fs::path out = scratch("many_times");
+  Result r = fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* file : {"profiles.csv", "exact.csv"}) {
+    std::istringstream lines(slurp(out / file));
+    std::string line, last;
+    std::getline(lines, line);  // header
+    int distinct = 0;
+    while (std::getline(lines, line)) {
+      const std::string t = line.substr(0, line.find(','));
+      if (t != last) ++distinct;
+      last = t;
+    }
+    EXPECT_EQ(distinct, 300) << file;
+  }
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["errors"].size(), 600u);
+}
+
+// A body far from the origin, finely resolved: X and x keep every digit (10 significant digits
+// merged neighbouring particles and wrote x = X for the moving flyer; found by fuzzing).
+TEST(Cli, PositionsFarFromTheOriginKeepTheirDigits) {
+  const auto scene = write_file("offset.yaml", R"(scene: offset
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+bodies:
+  - {name: flyer, material: steel, from: 1000.0, to: 1000.0001, velocity: 10}
+  - {name: target, material: steel, from: 1000.0001, to: 1000.0004}
+output: {times: [1e-8]}
+method: {discretisation: sph, spacing: 1e-6, stabilisation: fct}
+)");
+  const fs::path out = scratch("offset");
+  Result r = fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream lines(slurp(out / "profiles.csv"));
+  std::string line;
+  std::getline(lines, line);
+  std::set<double> xs;
+  int rows = 0, moved = 0;
+  while (std::getline(lines, line)) {
+    std::istringstream cells(line);
+    std::string t, body, X, x;
+    std::getline(cells, t, ',');
+    std::getline(cells, body, ',');
+    std::getline(cells, X, ',');
+    std::getline(cells, x, ',');
+    ++rows;
+    xs.insert(std::stod(X));
+    if (body == "flyer" && std::stod(x) != std::stod(X)) ++moved;
+  }
+  EXPECT_EQ(rows, 400);
+  EXPECT_EQ(static_cast<int>(xs.size()), rows);  // every particle its own X
+  EXPECT_GE(moved, 90);  // the flyer's particles (100) moved by about 1e-7 m
 }
 
 // With stderr not a terminal (a batch log), a run writes full progress lines on stdout every
