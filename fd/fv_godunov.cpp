@@ -475,14 +475,27 @@ void GodunovFv::corrections_with(double dt, Phi phi) {
   // Second-order correction of every face (header; LeVeque 2002, Ch. 6, high-resolution
   // methods for linear systems: F~ = 1/2 sum_p |s_p| (1 - dt/dX |s_p|) phi(theta_p) W_p, written as
   // corrections of the face velocity and stress; theta_p = upwind strength / own strength).
+  // theta is transmission-based (Fogarty & LeVeque, J. Acoust. Soc. Am. 106 (1999) 17, the
+  // limiter of Clawpack's heterogeneous acoustics): the upwind wave is decomposed into this
+  // face's two eigenvectors and the part of its own family compared with this face's wave.
+  // With W1 = a (-1, -Z_l) and W2 = b (1, -Z_r) in (v, sigma) at face f (header), an upwind
+  // left-going wave a_u (-1, -Z_u) from the face to the right (Z_u: the impedance of the cell
+  // it entered) has the W1 part (Z_u + Z_r) / (Z_l + Z_r) a_u, and an upwind right-going wave
+  // b_w (1, -Z_w) the W2 part (Z_w + Z_l) / (Z_l + Z_r) b_w. In one material both factors
+  // are exactly 1 (the plain ratio of strengths, bit for bit); at an interface the ratio of
+  // velocity strengths alone misread a wave's transmission as a jump of its own (found by
+  // fuzzing: mc undershot by 8x the jump at an impedance ratio of 400).
   const std::size_t nn = grid_.nodes();
   for (std::size_t f = 0; f < nn; ++f) {
     const std::size_t l = face_l_[f], r = face_r_[f];
     const double a = wave_a_[f], b = wave_b_[f];
     const double nu_l = dt * ext_c_over_dX_[l];  // Courant number of the left-going wave
     const double nu_r = dt * ext_c_over_dX_[r];  // ... of the right-going wave
-    const double A = (1.0 - nu_l) * phi(wave_a_[up1_[f]] / a) * a;  // m/s
-    const double B = (1.0 - nu_r) * phi(wave_b_[up2_[f]] / b) * b;
+    const double zl = ext_z_[l], zr = ext_z_[r];                      // Pa s/m
+    const double zu = ext_z_[face_l_[up1_[f]]], zw = ext_z_[face_r_[up2_[f]]];
+    const double ta = (zu + zr) / (zl + zr), tb = (zw + zl) / (zl + zr);  // transmission parts
+    const double A = (1.0 - nu_l) * phi(ta * (wave_a_[up1_[f]] / a)) * a;  // m/s
+    const double B = (1.0 - nu_r) * phi(tb * (wave_b_[up2_[f]] / b)) * b;
     corr_a_[f] = A;
     corr_b_[f] = B;
     corr_v_[f] = 0.5 * (B - A);                           // m/s

@@ -70,10 +70,14 @@
 //
 // Waves and the limiter (one_step). At every face the Riemann solution gives a left-going wave
 // W1 = a (1, Z_l) (speed -c_l, into the left cell) and a right-going one W2 = b (1, -Z_r)
-// (speed +c_r, into the right cell). theta_p is the ratio of the upwind face's wave strength of
-// the same family to this face's (LeVeque's theta = W_I . W_i / W_i . W_i, in the variables
-// (v, sigma / Z) where both families' eigenvectors are (1, +-1) in every material): for W1 the
-// face to the right, for W2 the face to the left. The correction flux of a face, written as
+// (speed +c_r, into the right cell). theta_p is transmission-based (Fogarty & LeVeque, J.
+// Acoust. Soc. Am. 106 (1999) 17): the upwind face's wave of the same family (for W1 the face
+// to the right, for W2 the face to the left) is decomposed into this face's eigenvectors, and
+// its part in family p divided by this face's strength: theta_1 = (Z_u + Z_r) / (Z_l + Z_r)
+// a_u / a, theta_2 = (Z_w + Z_l) / (Z_l + Z_r) b_w / b, Z_u, Z_w the impedances of the cells
+// the upwind waves entered; in one material the plain ratio of strengths. (The ratio of
+// velocity strengths alone oscillated by several times the jump at an impedance ratio of 400:
+// tests/test_fv.cpp, FvBonded.) The correction flux of a face, written as
 // corrections (dv, dsigma) of its face velocity and stress (F~ = -(dv, dsigma) in the
 // conservation form above), is
 //     dv     = 1/2 [ -(1 - nu_l) phi1 a + (1 - nu_r) phi2 b ],

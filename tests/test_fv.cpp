@@ -732,6 +732,45 @@ TEST(FvBonded, ImpedanceMismatchAgainstTheExactSolution) {
   }
 }
 
+TEST(FvBonded, TransmissionBasedLimiterAtAnImpedanceRatioOf400) {
+  // Rubber | a very light, stiff layer | rubber (impedance ratio about 400, wave speeds 240
+  // apart): the limiter's theta compares the part of the upwind wave that an interface
+  // transmits into this face's family (Fogarty & LeVeque 1999). With the plain ratio of
+  // velocity strengths the TVD limiters oscillated by several times the jump (found by
+  // fuzzing; measured: minmod overshoot 455 %, van Leer undershoot 736 %, mc 851 %); with the
+  // transmission-based theta minmod and van Leer are clean and mc's first-time undershoot is
+  // 53 % (0 at the second time).
+  const std::string scene = R"(scene: light_layer
+materials:
+  rubber: {model: linear_elastic, density: 1000, bulk_modulus: 2.0e9, shear_modulus: 1.0e6}
+  light: {model: linear_elastic, density: 0.01, bulk_modulus: 1.0e9, shear_modulus: 1.0e8}
+bodies:
+  - {name: flyer, material: rubber, from: -2.0e-5, to: -1.0e-5, velocity: 10}
+  - {name: layer, material: light, from: -1.0e-5, to: 0.0}
+  - {name: target, material: rubber, from: 0.0, to: 2.0e-5}
+interfaces: bonded
+output: {times: [5e-9, 1e-8]}
+method:
+  discretisation: fv
+  spacing: 2.5e-7
+  integrator: {name: forward_euler, cfl: 0.9}
+)";
+  struct Case {
+    const char* limiter;
+    double bound;  // largest over- and undershoot allowed, fraction of the jump
+  };
+  for (const Case& c : {Case{"minmod", 1e-3}, Case{"van_leer", 1e-3}, Case{"mc", 0.6}}) {
+    FvRun r({std::string("method.fv.limiter=") + c.limiter}, scene);
+    for (double t : {5e-9, 1e-8}) {
+      r.advance(t);
+      const FieldError e = r.error(Field::velocity, t);
+      std::printf("%s\n", fmt_err(std::string("fv rubber|light|rubber ") + c.limiter, t, e, 10.0).c_str());
+      EXPECT_LT(e.overshoot, c.bound) << c.limiter << " t = " << t;
+      EXPECT_LT(e.undershoot, c.bound) << c.limiter << " t = " << t;
+    }
+  }
+}
+
 // --------------------------------------------------------------------------------------------
 // Parameters
 
