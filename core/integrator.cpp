@@ -41,7 +41,11 @@ double next_fixed_step(double cfl, double dt_stable, double t, double t_target, 
   } else if (remaining < 2 * dt) {
     dt = 0.5 * remaining;
   }
-  if (dt < 1e-12 * std::max(std::abs(t), dt_stable)) {
+  // A step too small to move the time is a collapse. A merely tiny one is not: it lands on
+  // an output time the user placed a hair after another one (or at 1e-300 s), which these
+  // steps resolve exactly (found by fuzzing: such scenes stopped with status 3). A collapsing
+  // stable step is caught by its own test above and by the run loop's crawl test.
+  if (!(t + dt > t)) {
     throw NumericalError(
         fmt::format("step size collapse at t = {:.6e} s (step {}): dt = {:.3e} s", t, step, dt));
   }

@@ -185,12 +185,17 @@ SceneFile read_scene(Params root) {
       } catch (const YAML::Exception&) {
         out.fail("times", fmt::format("item {} is not a number", i));
       }
-      if (!std::isfinite(t) || t <= 0) out.fail("times", fmt::format("item {} must be a positive time, s", i));
+      if (!std::isfinite(t) || t < 0) {
+        out.fail("times", fmt::format("item {} must be a time >= 0, s (0: the initial state)", i));
+      }
       if (!times.empty() && t <= times.back()) out.fail("times", "times must be strictly increasing");
       times.push_back(t);
     }
   }
   if (times.empty() && !has_end) root.fail("output", "give output.times or end_time (s)");
+  if (!times.empty() && !(times.back() > 0) && !has_end) {
+    out.fail("times", "the last output time must be > 0, or give end_time (s)");
+  }
   s.end_time = root.get_positive("end_time", times.empty() ? 0.0 : times.back(),
                                  "final time, s (defaults to the last output time)");
   if (times.empty()) times.push_back(s.end_time);
@@ -210,7 +215,11 @@ SceneFile read_scene(Params root) {
   s.method.discretisation = m.get<std::string>("discretisation", "sph", "sph | fd | fv");
   s.method.spacing = m.require_positive("spacing", "particle / cell spacing in the reference state, m");
   for (const auto& b : s.bodies) {
-    if (b.length() < 4 * s.method.spacing * (1 - 1e-12)) {
+    // (with the round-off of the body's end coordinates: a body 4 spacings long far from the
+    // origin reads as 3.99999 spacings)
+    const double coord_tol =
+        8 * std::numeric_limits<double>::epsilon() * std::max(std::abs(b.from), std::abs(b.to));
+    if (b.length() < 4 * s.method.spacing * (1 - 1e-12) - coord_tol) {
       m.fail("spacing", fmt::format("spacing {} m gives fewer than 4 points in body '{}' of length "
                                     "{} m",
                                     format_number(s.method.spacing), b.name, format_number(b.length())));

@@ -339,6 +339,33 @@ method: {discretisation: sph, spacing: 1e-6, stabilisation: fct}
   EXPECT_GE(moved, 90);  // the flyer's particles (100) moved by about 1e-7 m
 }
 
+// Output times at 0 (the initial state), at 1e-300 s and a hair (1e-19 s) after another are
+// resolved by a tiny landing step, not refused as a step-size collapse (found by fuzzing).
+TEST(Cli, OutputTimesAtZeroAndCloseTogetherAreResolved) {
+  std::string text = kSmall;
+  text.replace(text.find("times: [10e-6, 28e-6]"), 21,
+               "times: [0, 1e-300, 1e-6, 1.0000000000001e-6, 2e-6]");
+  for (const std::string disc : {"fd", "sph"}) {
+    SCOPED_TRACE(disc);
+    const auto scene = write_file("close_times.yaml", text);
+    const fs::path out = scratch("close_times_" + disc);
+    Result r = fctlab("run '" + scene.string() + "' --quiet --set method.discretisation=" + disc +
+                      " --out '" + out.string() + "'");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+    ASSERT_EQ(j["errors"].size(), 10u);
+    EXPECT_EQ(j["errors"][0]["time"].get<double>(), 0.0);
+    // At t = 0 the flyer still moves at its initial 50 m/s.
+    std::istringstream lines(slurp(out / "profiles.csv"));
+    std::string header, first;
+    std::getline(lines, header);
+    std::getline(lines, first);
+    EXPECT_EQ(first.rfind("0,flyer,", 0), 0u) << first;
+    const auto X = first.find(',', 8), x = first.find(',', X + 1), v = first.find(',', x + 1);
+    EXPECT_EQ(first.substr(x + 1, v - x - 1), "50") << first;
+  }
+}
+
 // With stderr not a terminal (a batch log), a run writes full progress lines on stdout every
 // --progress-every seconds (0: every check, 64 steps) and nothing on stderr; --quiet none.
 TEST(Cli, RunInALogShowsProgressLinesOnStdout) {

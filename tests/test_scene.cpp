@@ -123,6 +123,8 @@ TEST(Scene, EveryKindOfBadSceneNamesTheKey) {
       {"spacing too coarse", replace(g, "spacing: 1.25e-4", "spacing: 0.01"), "fewer than 4"},
       {"spacing too fine for memory", replace(g, "spacing: 1.25e-4", "spacing: 1e-15"), "memory"},
       {"non-increasing times", replace(g, "[10e-6, 28e-6]", "[28e-6, 10e-6]"), "increasing"},
+      {"negative time", replace(g, "[10e-6, 28e-6]", "[-1e-6, 28e-6]"), ">= 0"},
+      {"only time 0, no end_time", replace(g, "[10e-6, 28e-6]", "[0]"), "must be > 0"},
       {"time after end", g + "end_time: 20e-6\n", "after end_time"},
       {"bad boundary", g + "boundaries: {left: sticky}\n", "boundaries.left"},
       {"bad stabilisation", replace(g, "  spacing", "  stabilisation: magic\n  spacing"),
@@ -140,6 +142,18 @@ TEST(Scene, EveryKindOfBadSceneNamesTheKey) {
     EXPECT_NE(msg.find(c.must_mention), std::string::npos) << c.what << ": " << msg;
     EXPECT_NE(msg.find("test.yaml"), std::string::npos) << c.what << ": " << msg;
   }
+}
+
+// Output time 0 is the initial state; the 4-point minimum of a body allows for the round-off
+// of coordinates far from the origin (1000.0004 - 1000.0 is 3.9999999 spacings of 1e-4).
+TEST(Scene, TimeZeroAndBodiesFarFromTheOriginAreValid) {
+  const std::string g = kGood;
+  EXPECT_EQ(error_of(replace(g, "[10e-6, 28e-6]", "[0, 10e-6]")), "");
+  EXPECT_EQ(error_of(replace(g, "[10e-6, 28e-6]", "[0]") + "end_time: 1e-6\n"), "");
+  std::string far = replace(g, "from: -0.02, to: 0.0,", "from: 999.9996, to: 1000.0,");
+  far = replace(far, "from: 0.0,   to: 0.10", "from: 1000.0,   to: 1000.0004");
+  far = replace(far, "spacing: 1.25e-4", "spacing: 1e-4");
+  EXPECT_EQ(error_of(far), "");
 }
 
 TEST(Scene, ErrorsCarryTheLineNumber) {
