@@ -224,6 +224,39 @@ class RunObserver final : public StepObserver {
   bool window_started_ = false;  ///< false until the first window has begun
 };
 
+/// An instability the energy test cannot see: one confined to a light body (a gas layer on
+/// steel) carries too little energy to show in the total (found by fuzzing: |v| 1600 m/s in
+/// a scene whose exact velocities stay within 0 .. 1 m/s, status 0). At every output time a
+/// field that leaves the exact solution's range by more than kMaxExcursion times the scene's
+/// scale of that field (velocity: the spread of the initial and prescribed velocities;
+/// stress: the largest impedance times it, the stress of a rigid-wall impact) is a numerical
+/// failure. Ringing of the unstabilised schemes stays near 0.3 of the largest jump, far below.
+constexpr double kMaxExcursion = 10;
+void check_excursion(const std::vector<ProfilePoint>& prof, const ExactSolution& exact, Field f,
+                     double t, const Scene& s, long step) {
+  double z = 0;
+  for (const auto& m : s.materials) z = std::max(z, m.model->impedance());
+  const double scale = f == Field::velocity ? s.velocity_scale() : z * s.velocity_scale();
+  const auto [lo, hi] = exact.range(f, t);
+  double worst = 0, at = 0;
+  for (const ProfilePoint& p : prof) {
+    const double u = f == Field::velocity ? p.velocity : p.stress;
+    if (!std::isfinite(u)) continue;  // (FD: the field is not defined at this point)
+    const double out = std::max(u - hi, lo - u);
+    if (out > worst) {
+      worst = out;
+      at = p.X;
+    }
+  }
+  if (worst > kMaxExcursion * scale) {
+    throw NumericalError(fmt::format(
+        "instability detected at output time t = {:.6e} s, step {}: {} leaves the exact range "
+        "[{:.4g}, {:.4g}] by {:.4g} at X = {:.6g} m, more than {} x the scene's {} scale {:.4g} "
+        "(an instability in a light body, which the total energy does not show)",
+        t, step, field_name(f), lo, hi, worst, at, kMaxExcursion, field_name(f), scale));
+  }
+}
+
 nlohmann::json error_json(const FieldError& e) {
   auto num = [](double v) -> nlohmann::json { return std::isfinite(v) ? nlohmann::json(v) : nullptr; };
   return {{"time", e.time},           {"field", field_name(e.field)},
@@ -401,6 +434,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
           for (Field f : {Field::velocity, Field::stress}) {
             errors.push_back(measure_error(prof, *exact.exact, f, T, s.method.spacing));
             breakpoints += exact_breakpoints(*exact.exact, s, f, T);
+            check_excursion(prof, *exact.exact, f, T, s, integ.stats().steps);
           }
           r.errors.insert(r.errors.end(), errors.begin(), errors.end());
           exact_text += breakpoints;

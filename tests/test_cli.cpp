@@ -539,3 +539,35 @@ TEST(Cli, UnstableRunStopsWithStatus3AndNamesWhereItFailed) {
   EXPECT_EQ(j["status"], "failed");
   EXPECT_LT(j["reached_time"].get<double>(), 28e-6);
 }
+
+// A blow-up confined to a very light body (a gas layer on steel, unstable Heun-Euler) carries
+// too little energy for the energy test; its velocities leave the exact range by 1600 times
+// the scene's velocity scale, and the output-time check stops it (found by fuzzing: status 0).
+TEST(Cli, InstabilityInALightBodyIsCaughtAtTheOutputTime) {
+  const auto scene = write_file("light_gas.yaml", R"(scene: light_gas
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  light: {model: linear_elastic, density: 0.01, bulk_modulus: 1.0e9, shear_modulus: 1.0e8}
+bodies:
+  - {name: heavy, material: steel, from: -0.01, to: 0.0, velocity: 1.0}
+  - {name: gas, material: light, from: 0.0, to: 0.01, velocity: 1.0}
+interfaces: bonded
+boundaries: {right: fixed}
+output: {times: [1.9e-6]}
+method:
+  discretisation: fd
+  spacing: 1e-4
+  integrator: {name: ARKODE_HEUN_EULER_2_1_2, cfl: 0.1}
+)");
+  const fs::path out = scratch("light_gas");
+  const Result r = fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("instability detected at output time"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("velocity leaves the exact range"), std::string::npos) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(out / "summary.json"))["status"], "failed");
+  // The same scene with a stable integrator passes the check.
+  const Result ok = fctlab("run '" + scene.string() +
+                           "' --quiet --set method.integrator.name=leapfrog --set "
+                           "method.integrator.cfl=0.5 --out '" + out.string() + "'");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+}
