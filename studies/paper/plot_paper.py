@@ -6,7 +6,6 @@ OUT_DIR/<discretisation>_<field>.png: one panel per run, numerical profiles at e
 time with the exact solution drawn over them, plus OUT_DIR/l1_overshoot.png (bars).
 """
 import csv
-import math
 import os
 import sys
 
@@ -14,6 +13,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plots"))
+from profiles import exact_curves  # noqa: E402  (one reader of exact.csv)
 
 UNITS = {"velocity": ("velocity (m/s)", 1.0), "stress": ("stress (GPa)", 1e-9)}
 
@@ -45,22 +47,11 @@ def profile(out, label, field):
 
 
 def exact(out, label, field):
-    """{time: ([X], [value])} with None separators between bodies."""
+    """{time: ([X], [value])} with NaN separators between bodies (plots/profiles.py)."""
     path = os.path.join(out, label, "exact.csv")
-    data = {}
     if not os.path.exists(path):
-        return data
-    for r in read_csv(path):
-        if r["field"] != field:
-            continue
-        xs, vs = data.setdefault(float(r["time"]), ([], []))
-        if r["X"] == "":
-            xs.append(math.nan)
-            vs.append(math.nan)
-        else:
-            xs.append(float(r["X"]))
-            vs.append(float(r["value"]))
-    return data
+        return {}
+    return exact_curves(read_csv(path), field, x_scale=1.0)
 
 
 def main(out):

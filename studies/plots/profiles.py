@@ -40,8 +40,9 @@ def curves(rows, field, x_key="X"):
     return data
 
 
-def exact_curves(rows, field):
-    """{time: ([X in mm], [value])}; an empty X separates bodies (a gap in the line)."""
+def exact_curves(rows, field, x_scale=1e3):
+    """{time: ([X * x_scale], [value])} from the rows of an exact.csv (default X in mm); an
+    empty X separates bodies (a gap in the line). Also used by studies/paper/plot_paper.py."""
     data = {}
     for r in rows:
         if r["field"] != field:
@@ -51,7 +52,7 @@ def exact_curves(rows, field):
             xs.append(math.nan)
             vs.append(math.nan)
         else:
-            xs.append(1e3 * float(r["X"]))
+            xs.append(x_scale * float(r["X"]))
             vs.append(float(r["value"]))
     return data
 
