@@ -29,7 +29,7 @@
 #   spacing_limits   extreme: the coarsest spacing a scene accepts, the memory guard, and a run
 #                    at 5 % of the memory guard's point count
 #
-# Run:   build/fctlab study studies/stability.yaml --out out/stability        (~25 min)
+# Run:   build/fctlab study studies/stability.yaml --out out/stability        (~15 min)
 # Look:  out/stability/stability.md, stability.png, stability_<case>.png; stability.csv.
 study: stability
 kind: stability
