@@ -19,7 +19,12 @@ void Contact::init(const Particles& p, std::span<const double> x, std::span<cons
     Interface f;
     f.left_body = static_cast<int>(k);
     const double tol = 1e-9 * std::min(p.bodies[k].dx, p.bodies[k + 1].dx);
-    f.closed = gap(p, k, x, rho) <= tol;
+    // Touching faces that move apart (left body slower than the right one) carry no
+    // compression: the interface starts open, as the exact solution's does (closed, the first
+    // step made tension and a spurious pulse of about 1 % of Z v before it opened; found by
+    // fuzzing).
+    const bool separating = p.bodies[k].velocity < p.bodies[k + 1].velocity;
+    f.closed = gap(p, k, x, rho) <= tol && !separating;
     interfaces_.push_back(f);
   }
 }

@@ -14,7 +14,8 @@
 //                   interface between the two face particles a (last of A) and b (first of B);
 //   open -> closed  when the faces meet: gap = (x_b - V_b/2) - (x_a + V_a/2) <= 0, with the
 //                   current particle volumes V = m / rho.
-// Initially an interface is closed when the faces touch (gap <= 1e-9 dx) and open otherwise.
+// Initially an interface is closed when the faces touch (gap <= 1e-9 dx) and do not move
+// apart (initial velocity of the left body >= that of the right one), and open otherwise.
 // There is no penalty force: while closed, the interface is the continuum; while open the faces
 // are free, and they can only close again by moving into each other.
 #include <cstddef>

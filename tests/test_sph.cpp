@@ -529,6 +529,34 @@ TEST(Sph, CourantNumberOneIsDxOverC) {
 
 // --- contact --------------------------------------------------------------------------------
 
+TEST(Sph, TouchingBodiesMovingApartStartOpenAndStayStressFree) {
+  // -5 | +5 m/s, touching, separable: the exact solution has no stress at all. The interface
+  // starts open (closed, the first step made tension: a pulse of 30 MPa at this spacing before
+  // it opened; found by fuzzing). Touching bodies at rest, or approaching, start closed.
+  const std::string scene = R"(scene: apart
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+bodies:
+  - {name: a, material: steel, from: -0.02, to: 0.0, velocity: -5}
+  - {name: b, material: steel, from: 0.0, to: 0.02, velocity: 5}
+output: {times: [5e-6]}
+method: {discretisation: sph, spacing: 2e-4}
+)";
+  auto s = build({}, scene);
+  EXPECT_FALSE(s->sph->contact().closed(0));
+  s->integrator->advance_to(5e-6, nullptr);
+  EXPECT_FALSE(s->sph->contact().closed(0));
+  double smax = 0;
+  for (const auto& p : s->d->profile(s->integrator->state())) smax = std::max(smax, std::abs(p.stress));
+  EXPECT_EQ(smax, 0.0);
+  EXPECT_EQ(mean_velocity(*s, 0), -5.0);
+  EXPECT_EQ(mean_velocity(*s, 1), 5.0);
+  auto rest = build({"bodies.0.velocity=0", "bodies.1.velocity=0"}, scene);
+  EXPECT_TRUE(rest->sph->contact().closed(0));
+  auto impact = build({"bodies.0.velocity=5", "bodies.1.velocity=-5"}, scene);
+  EXPECT_TRUE(impact->sph->contact().closed(0));
+}
+
 TEST(Sph, SeparableFlyerStaysAtRestBondedFlyerIsPulled) {
   // After 30.5 us the reflected tension reaches the interface. Separable: it cannot pass, the
   // flyer stays at rest (exact 0); bonded: the tension pulls the flyer along (exact mean
