@@ -63,8 +63,8 @@ namespace fctlab {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// Guard against run-away reverberation (each front costs about 40 bytes with its queue
-/// entry: 5e6 fronts, about 200 MB and 2 s). Measured on the fuzzing sweep of 2026-12-17: a
+/// Guard against run-away reverberation (each front costs 40-70 bytes with its queue entry:
+/// 5e6 fronts, 200-350 MB and 2 s, measured). Measured on the fuzzing sweep of 2026-12-17: a
 /// steel / PMMA / steel sandwich of 1 cm layers, bonded, passes it after about 1500 transits
 /// of the middle layer; the shipped scenes stay far below it.
 constexpr std::size_t kMaxFronts = 5'000'000;

@@ -69,8 +69,8 @@ class ExactSolution {
 
   /// Computes the wave pattern up to time t (s). Every query calls it; calling it once with
   /// the last time of interest moves the whole cost to one place. Throws ExactTooCostly past
-  /// the budget of wave fronts (about 200 MB); query it no more after that. The solution is extended
-  /// lazily and cached (not thread-safe; copies share the cache).
+  /// the budget of wave fronts (200-350 MB measured); query it no more after that. The
+  /// solution is extended lazily and cached (not thread-safe; copies share the cache).
   void extend_to(double t) const;
   /// Number of wave fronts emitted so far at ends and interfaces (a cost measure).
   std::size_t front_count() const;

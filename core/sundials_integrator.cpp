@@ -112,10 +112,15 @@ void SundialsIntegrator::advance_to(double t_target, StepObserver* observer) {
     rethrow_pending();
     read_stats();
     if (flag < 0) {
-      throw NumericalError(fmt::format(
-          "integrator {} failed at t = {:.6e} s (step {}, last dt = {:.3e} s): {} ({}){}{}", name(),
-          t_, stats_.steps, stats_.last_dt, flag_name(flag), flag, last_error_.empty() ? "" : ": ",
-          last_error_));
+      // (the step size it failed with is in SUNDIALS' own text; before any accepted step
+      // there is no last one to name)
+      const std::string done =
+          stats_.steps > 0 ? fmt::format("after {} accepted steps, the last of dt = {:.3e} s",
+                                         stats_.steps, stats_.last_dt)
+                           : std::string("in its first step");
+      throw NumericalError(fmt::format("integrator {} failed at t = {:.6e} s ({}): {} ({}){}{}",
+                                       name(), t_, done, flag_name(flag), flag,
+                                       last_error_.empty() ? "" : ": ", last_error_));
     }
     t_solver_ = tret;
     const double t_new = reached(tret, t_target) ? t_target : tret;

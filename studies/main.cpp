@@ -1,5 +1,6 @@
 // fctlab: the command line of CONTRACT.md.
-//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet] [--progress-every S] [--plot] [--timers]
+//   fctlab run SCENE.yaml [--set PATH=VALUE]... [--out DIR] [--quiet] [--progress-every S]
+//              [--plot] [--timers]
 //   fctlab study STUDY.yaml [--out DIR] [--set PATH=VALUE]... [--study-set PATH=VALUE]... [--quiet]
 //   fctlab list
 //   fctlab check SCENE.yaml [--set PATH=VALUE]...
@@ -30,7 +31,8 @@ using namespace fctlab;
 /// One line per phase of the solve (--timers): seconds, share of the solve, calls.
 void print_timers(const RunTimers& t, double solve) {
   const auto line = [solve](const char* name, double seconds, long calls) {
-    std::printf("  %-12s %10.4g s  %5.1f %%", name, seconds, solve > 0 ? 100 * seconds / solve : 0.0);
+    std::printf("  %-12s %10.4g s  %5.1f %%", name, seconds,
+                solve > 0 ? 100 * seconds / solve : 0.0);
     if (calls >= 0) std::printf("  %ld calls", calls);
     std::printf("\n");
   };
@@ -47,7 +49,8 @@ void print_timers(const RunTimers& t, double solve) {
 
 /// plots/profiles.py, embedded at build time (studies/CMakeLists.txt).
 int plot_profiles(const std::string& out, bool quiet) {
-  std::string path = (std::filesystem::temp_directory_path() / "fctlab_profiles_XXXXXX.py").string();
+  std::string path =
+      (std::filesystem::temp_directory_path() / "fctlab_profiles_XXXXXX.py").string();
   const int fd = ::mkstemps(path.data(), 3);
   if (fd < 0) {
     std::fprintf(stderr, "fctlab: error: cannot create a temporary file for the plot script "
