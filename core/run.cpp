@@ -89,6 +89,13 @@ class RunObserver final : public StepObserver {
   }
   /// Times the per-step checks into `phase` (RunOptions::timers).
   void time_checks(PhaseTime* phase) { checks_ = phase; }
+  /// Appended to the instability messages: what the user can change.
+  void set_hint(std::string hint) { hint_ = std::move(hint); }
+  /// Ends an open terminal progress line.
+  void end_line() {
+    if (shown_) std::fprintf(stderr, "\n");
+    shown_ = false;
+  }
 
  private:
   void checks(double t, double dt, long step, std::span<const double> y) {
@@ -107,15 +114,6 @@ class RunObserver final : public StepObserver {
     if (progress_ != ProgressMode::none && (step & 63) == 0) show_progress(t, dt, step);
   }
 
- public:
-  /// Appended to the instability messages: what the user can change.
-  void set_hint(std::string hint) { hint_ = std::move(hint); }
-  void end_line() {
-    if (shown_) std::fprintf(stderr, "\n");
-    shown_ = false;
-  }
-
- private:
   void show_progress(double t, double dt, long step) {
     const auto now = Clock::now();
     const double elapsed = std::chrono::duration<double>(now - start_).count();
