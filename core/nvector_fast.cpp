@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include "core/nvector_span.hpp"
 
@@ -688,16 +689,21 @@ N_Vector new_with_data(SUNContext ctx, idx n, N_Vector ops_from) {
 
 }  // namespace
 
-void use_fast_serial_ops(N_Vector v) {
+namespace {
+template <Sums kSums>
+void install_on_plain(N_Vector v, const char* who) {
   if (N_VGetVectorID(v) != SUNDIALS_NVEC_SERIAL || deferred(v))
-    throw std::logic_error("use_fast_serial_ops: not a plain serial N_Vector");
-  set_fast_ops<Sums::four_partial>(v->ops);
+    throw std::logic_error(std::string(who) + ": not a plain serial N_Vector");
+  set_fast_ops<kSums>(v->ops);
+}
+}  // namespace
+
+void use_fast_serial_ops(N_Vector v) {
+  install_on_plain<Sums::four_partial>(v, "use_fast_serial_ops");
 }
 
 void use_exact_serial_ops(N_Vector v) {
-  if (N_VGetVectorID(v) != SUNDIALS_NVEC_SERIAL || deferred(v))
-    throw std::logic_error("use_exact_serial_ops: not a plain serial N_Vector");
-  set_fast_ops<Sums::sequential>(v->ops);
+  install_on_plain<Sums::sequential>(v, "use_exact_serial_ops");
 }
 
 namespace {
