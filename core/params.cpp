@@ -4,10 +4,12 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "core/errors.hpp"
 
@@ -321,27 +323,60 @@ bool looks_binary(const std::string& text) {
 /// YAML allows each key once per mapping, but yaml-cpp keeps both entries of a repeated key
 /// and looks up the first: a scene saying `density: 2700, density: 27000` ran with 2700 and
 /// no word. Refused here, with the line of the repeat.
-void check_unique_keys(const YAML::Node& n, const std::string& path, const std::string& file) {
+///
+/// The same walk bounds what aliases can do: an alias to a block that contains it (`a: &a
+/// {b: *a}`) made this recursion run until the stack overflowed (a segmentation fault), and
+/// nested aliases (`a1: &a1 [*a0, *a0, ...]`, ten levels) expand exponentially: both are
+/// refused with a message (found by the contract audit of 2026-12-17).
+struct KeyWalk {
+  const std::string& file;
+  std::vector<YAML::Node> ancestors;  ///< the blocks that contain the one being walked
+  std::size_t blocks = 0;             ///< blocks walked so far, aliases expanded
+  static constexpr std::size_t kMaxBlocks = 100000;  ///< a scene or study has hundreds
+};
+
+void check_unique_keys(const YAML::Node& n, const std::string& path, KeyWalk& w) {
+  if (!n.IsSequence() && !n.IsMap()) return;
+  const auto at = [&](const YAML::Mark& m) {
+    return m.is_null() ? std::string() : ":" + std::to_string(m.line + 1);
+  };
+  for (const auto& a : w.ancestors) {
+    if (a.is(n)) {
+      throw InputError(fmt::format("{}{}: {}: an alias refers to a block that contains it (a "
+                                   "cycle); expected aliases to blocks outside themselves",
+                                   w.file, at(n.Mark()), path.empty() ? "(top level)" : path));
+    }
+  }
+  if (++w.blocks > KeyWalk::kMaxBlocks) {
+    throw InputError(fmt::format("{}: {}: more than {} blocks once its aliases are expanded; "
+                                 "expected a file of ordinary size (nested aliases multiply)",
+                                 w.file, path.empty() ? "(top level)" : path, KeyWalk::kMaxBlocks));
+  }
+  w.ancestors.push_back(n);
   if (n.IsSequence()) {
     for (std::size_t i = 0; i < n.size(); ++i)
       check_unique_keys(n[i], path.empty() ? std::to_string(i) : path + "." + std::to_string(i),
-                        file);
-    return;
-  }
-  if (!n.IsMap()) return;
-  std::set<std::string> seen;
-  for (auto it = n.begin(); it != n.end(); ++it) {
-    const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
-    const std::string sub = path.empty() ? key : path + "." + key;
-    if (!key.empty() && !seen.insert(key).second) {
-      const YAML::Mark m = it->first.Mark();
-      const std::string line = m.is_null() ? std::string() : ":" + std::to_string(m.line + 1);
-      throw InputError(fmt::format("{}{}: {}: the key appears twice in its block; expected each "
-                                   "key once (YAML)",
-                                   file, line, sub));
+                        w);
+  } else {
+    std::set<std::string> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+      const std::string sub = path.empty() ? key : path + "." + key;
+      if (key == "<<") {  // yaml-cpp reads a merge key as an ordinary key named "<<"
+        throw InputError(fmt::format("{}{}: {}: a YAML merge key ('<<'), which this reader does "
+                                     "not support; expected the keys written out (an alias of "
+                                     "a whole block, `steel2: *steel`, works)",
+                                     w.file, at(it->first.Mark()), sub));
+      }
+      if (!key.empty() && !seen.insert(key).second) {
+        throw InputError(fmt::format("{}{}: {}: the key appears twice in its block; expected "
+                                     "each key once (YAML)",
+                                     w.file, at(it->first.Mark()), sub));
+      }
+      check_unique_keys(it->second, sub, w);
     }
-    check_unique_keys(it->second, sub, file);
   }
+  w.ancestors.pop_back();
 }
 
 void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx) {
@@ -415,7 +450,20 @@ Params load_scene_string(const std::string& text, const std::string& name,
   }
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // A second document (after `---`) was ignored without a word (the contract audit of
+    // 2026-12-17): a file is one scene or one study.
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (!docs.empty()) root = docs.front();
+    for (std::size_t k = 1; k < docs.size(); ++k) {
+      if (docs[k].IsDefined() && !docs[k].IsNull()) {
+        const YAML::Mark m = docs[k].Mark();
+        throw InputError(fmt::format("{}{}: a second YAML document; expected the file to hold "
+                                     "one {} (remove the '---' line and what follows, or merge "
+                                     "them)",
+                                     name, m.is_null() ? std::string() : ":" + std::to_string(m.line + 1),
+                                     study ? "study" : "scene"));
+      }
+    }
   } catch (const YAML::Exception& e) {
     const int line = e.mark.is_null() ? -1 : e.mark.line + 1;
     throw InputError(line > 0 ? fmt::format("{}:{}: YAML syntax error: {}", name, line, e.msg)
@@ -434,7 +482,8 @@ Params load_scene_string(const std::string& text, const std::string& name,
     throw InputError(fmt::format("{}: expected a mapping of keys at the top level, got {}", name,
                                  describe(root)));
   }
-  check_unique_keys(root, "", name);
+  KeyWalk walk{name, {}, 0};
+  check_unique_keys(root, "", walk);
   for (const auto& o : overrides) {
     try {
       apply_override(root, o, *ctx);
@@ -447,6 +496,11 @@ Params load_scene_string(const std::string& text, const std::string& name,
 
 Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides,
                        YamlDocument document) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    throw InputError(fmt::format("{}: is a directory; expected a YAML {} file", file,
+                                 document == YamlDocument::study ? "study" : "scene"));
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     throw InputError(fmt::format("{}: cannot open the {} file for reading", file,

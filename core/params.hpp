@@ -112,8 +112,10 @@ class Params {
 enum class YamlDocument { scene, study };
 
 /// Loads a scene file and applies --set overrides ("a.b.0.c=VALUE", VALUE read as a YAML
-/// scalar), returning the root block. Throws InputError for unreadable files, YAML syntax
-/// errors (with line), binary content, a non-mapping top level, or a malformed override.
+/// scalar), returning the root block. Throws InputError for unreadable files (a directory
+/// too), YAML syntax errors (with line), binary content, a second YAML document, a
+/// non-mapping top level, repeated keys, merge keys (`<<`), an alias inside the block it
+/// names or aliases expanding past 100000 blocks, or a malformed override.
 Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides,
                        YamlDocument document = YamlDocument::scene);
 

@@ -176,6 +176,58 @@ TEST(Scene, RepeatedKeysAreRefusedWithTheirLine) {
   EXPECT_EQ(error_of(kGood), "");
 }
 
+TEST(Scene, AliasesWorkButCyclesAndExpansionBombsAreRefused) {
+  // An alias to a whole block reads as the block (the same scene as writing it out).
+  const std::string aliased =
+      replace(replace(kGood, "steel: {", "steel: &st {"), "bodies:", "  steel2: *st\nbodies:");
+  const SceneFile f = read(replace(aliased, "steel, from: 0.0", "steel2, from: 0.0"));
+  EXPECT_EQ(f.scene.materials[f.scene.bodies[1].material].name, "steel2");
+  EXPECT_EQ(f.scene.material_of(f.scene.bodies[1]).density(), 7800.0);
+  // An alias to a block that contains it recursed until the stack overflowed (a segmentation
+  // fault); now an InputError with its line, in a map and in a list.
+  std::string msg = error_of(std::string(kGood) + "extra: &a {b: *a}\n");
+  EXPECT_NE(msg.find("test.yaml:11: extra.b: an alias refers to a block that contains it"),
+            std::string::npos)
+      << msg;
+  msg = error_of(std::string(kGood) + "extra: &a [1, *a]\n");
+  EXPECT_NE(msg.find("extra.1: an alias refers to a block that contains it"), std::string::npos)
+      << msg;
+  // Ten levels of ten aliases each expand to 1e10 blocks: the walk took exponential time.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int k = 1; k <= 10; ++k) {
+    bomb += "a" + std::to_string(k) + ": &a" + std::to_string(k) + " [";
+    for (int j = 0; j < 10; ++j) bomb += (j ? ", *a" : "*a") + std::to_string(k - 1);
+    bomb += "]\n";
+  }
+  msg = error_of(std::string(kGood) + bomb);
+  EXPECT_NE(msg.find("more than 100000 blocks once its aliases are expanded"), std::string::npos)
+      << msg;
+}
+
+TEST(Scene, MergeKeysAndSecondDocumentsAreRefused) {
+  // yaml-cpp reads `<<` as an ordinary key: the block then lacked the merged keys.
+  std::string msg = error_of(replace(replace(kGood, "steel: {", "steel: &st {"), "bodies:",
+                                     "  soft: {<<: *st, density: 780}\nbodies:"));
+  EXPECT_NE(msg.find("test.yaml:4: materials.soft.<<: a YAML merge key"), std::string::npos)
+      << msg;
+  // A second document was ignored without a word.
+  msg = error_of(std::string(kGood) + "---\nscene: other\n");
+  EXPECT_NE(msg.find("test.yaml:12: a second YAML document"), std::string::npos) << msg;
+  EXPECT_EQ(error_of(std::string("---\n") + kGood + "...\n"), "");  // one document, marked
+}
+
+TEST(Scene, ADirectoryGivenAsTheSceneIsNamedAsOne) {
+  // It read as an empty file ("the scene is empty").
+  try {
+    load_scene_file(::testing::TempDir(), {});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory; expected a YAML scene file"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Scene, UnknownKeyListsTheAllowedOnes) {
   const std::string msg = error_of(replace(kGood, "velocity: 50}", "velocity: 50, speed: 3}"));
   EXPECT_NE(msg.find("allowed here"), std::string::npos) << msg;
