@@ -122,7 +122,12 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
 
   std::vector<StudyRow> rows;
   const bool tty = ::isatty(::fileno(stderr)) != 0;
-  for (std::size_t k = 0; k < specs.size(); ++k) {
+  // A signal ends the run in progress "interrupted" (core/run.cpp); the study then stops
+  // too, writes the tables of the runs so far and exits 1, as the stability and
+  // work-precision studies do (it went on with the next run and exited 0: the contract
+  // audit of 2026-12-17).
+  bool interrupted = false;
+  for (std::size_t k = 0; k < specs.size() && !interrupted; ++k) {
     const auto& s = specs[k];
     std::vector<std::string> sets = common;
     sets.insert(sets.end(), s.sets.begin(), s.sets.end());
@@ -133,6 +138,7 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
       std::fflush(stderr);
     }
     RunResult res = run_simulation(sim, RunOptions{fs::path(out_dir) / s.label, quiet});
+    interrupted = res.status == "interrupted";
     if (!quiet) {
       std::fprintf(stderr, " %s, solve %.3f s\n", res.status.c_str(), res.wall_seconds);
     }
@@ -190,6 +196,10 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
                            "exact stress range (stress); over/undershoot as % of the largest jump.\n\n{}",
                            name, scene.string(), study_table_markdown(rows)));
   if (!quiet) std::fprintf(stderr, "tables: %s/table.csv, %s/table.md\n", out_dir.c_str(), out_dir.c_str());
+  if (interrupted) {
+    std::fprintf(stderr, "fctlab: study interrupted; the tables hold the runs so far\n");
+    return kExitOther;
+  }
   if (!plot.empty() && study::run_plot_script(base / plot, out_dir, false) != 0) return kExitOther;
   return 0;
 }

@@ -429,6 +429,33 @@ TEST(Cli, InterruptedRunKeepsFinishedFilesAndSaysHowItEnded) {
   }
 }
 
+// A signal stops a study of labelled runs too: it ended the run in progress, went on with
+// the next ones and exited 0 (the contract audit of 2026-12-17).
+TEST(Cli, InterruptedRunsStudyStopsAndExitsOne) {
+  std::string long_scene = kSmall;
+  long_scene.replace(long_scene.find("spacing: 1e-3"), 13, "spacing: 2e-6");
+  long_scene.replace(long_scene.find("times: [10e-6, 28e-6]"), 21, "times: [1e-7, 28e-6]");
+  write_file("long_study_scene.yaml", long_scene);
+  const auto study = write_file("long_study.yaml",
+                                "study: long\nscene: long_study_scene.yaml\nruns:\n"
+                                "  - {label: a, set: [method.discretisation=fd]}\n"
+                                "  - {label: b, set: [method.discretisation=fd]}\n");
+  const fs::path out = scratch("interrupted_study");
+  const std::string cmd = std::string("exec '") + FCTLAB_EXE + "' study '" + study.string() +
+                          "' --out '" + out.string() + "' 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  for (int i = 0; i < 600 && !fs::exists(out / "a" / "profiles.csv"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(fs::exists(out / "a" / "profiles.csv"));
+  std::system(("pkill -TERM -f '" + out.string() + "'").c_str());
+  const int raw = pclose(p);
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw), 1);
+  EXPECT_FALSE(fs::exists(out / "b")) << "the study went on after the signal";
+  const std::string table = slurp(out / "table.csv");  // the runs so far
+  EXPECT_NE(table.find("interrupted"), std::string::npos) << table;
+}
+
 // Under nohup (SIGHUP ignored by the caller) a hang-up does not stop the run.
 TEST(Cli, IgnoredHangUpStaysIgnored) {
   std::string long_scene = kSmall;
