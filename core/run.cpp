@@ -554,6 +554,16 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   } else {
     j["exact_solution"] = {{"status", "none"}};
   }
+  // The scene's warnings (blocks the method does not use, step choices the solver warns
+  // about) and the run's (the exact solution dropped), also printed by `fctlab run` on stdout.
+  r.warnings = sim.file.warnings();
+  if (!r.exact_dropped.empty()) {
+    r.warnings.push_back(fmt::format("{}; the exact solution was dropped there, so the errors "
+                                     "cover only the output times before it (summary.json "
+                                     "exact_solution)",
+                                     r.exact_dropped));
+  }
+  j["warnings"] = r.warnings;
   r.summary = j;
   if (write) write_atomic(options.out_dir / "summary.json", j.dump(2) + "\n");
   return r;

@@ -69,6 +69,7 @@ struct RunResult {
   /// Non-empty when the exact solution was dropped during the run (too costly to track; the
   /// errors then cover only the output times before it): why and when.
   std::string exact_dropped;
+  std::vector<std::string> warnings;  ///< the scene's and the run's (summary.json "warnings")
   int exit_status = 0;  ///< CONTRACT.md: 0, 1 (interrupted/other), 3 (numerical failure)
 };
 

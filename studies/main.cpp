@@ -70,13 +70,16 @@ int plot_profiles(const std::string& out, bool quiet) {
 int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std::string out,
             bool quiet, double progress_every, bool plot, bool timers) {
   Simulation sim = build_simulation(read_scene_file(scene, sets));
-  for (const auto& w : sim.file.warnings()) std::fprintf(stderr, "fctlab: warning: %s\n", w.c_str());
+  // Warnings go to stdout (and summary.json "warnings"), so that a run that fails leaves one
+  // message on stderr, its failure (CONTRACT.md), and a batch log of stdout keeps them.
+  if (!quiet) {
+    for (const auto& w : sim.file.warnings()) std::printf("fctlab: warning: %s\n", w.c_str());
+    std::fflush(stdout);
+  }
   if (out.empty()) out = "out/" + sim.file.scene.name;
   RunResult r = run_simulation(sim, RunOptions{out, quiet, progress_every, timers});
-  if (!r.exact_dropped.empty()) {
-    std::fprintf(stderr, "fctlab: warning: %s: %s; the exact solution was dropped there, so the "
-                 "errors cover only the output times before it (summary.json exact_solution)\n",
-                 scene.c_str(), r.exact_dropped.c_str());
+  if (!r.exact_dropped.empty() && !quiet) {
+    std::printf("fctlab: warning: %s: %s\n", scene.c_str(), r.warnings.back().c_str());
   }
   // --plot draws whatever profiles the run wrote, also those of a failed or interrupted run.
   const bool plotted = plot && std::filesystem::exists(std::filesystem::path(out) / "profiles.csv");
@@ -110,7 +113,8 @@ int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
     std::printf("#   %-36s %-14s %s\n", d.path.c_str(),
                 d.default_value.empty() ? "(required)" : d.default_value.c_str(), d.doc.c_str());
   }
-  for (const auto& w : sim.file.warnings()) std::fprintf(stderr, "fctlab: warning: %s\n", w.c_str());
+  // As comments, so that the printed scene still reads as one (stderr stays for errors).
+  for (const auto& w : sim.file.warnings()) std::printf("# warning: %s\n", w.c_str());
   return 0;
 }
 

@@ -139,8 +139,35 @@ TEST(Cli, UnusedMethodBlockIsAWarningNotAnError) {
   const auto f = write_file("extra.yaml", kSmall + "  # \n");
   const Result r = fctlab("check '" + f.string() + "' --set method.sph.h_over_dx=1.5");
   EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("method.sph"), std::string::npos) << r.err;
+  // On stdout as a YAML comment: the printed scene still reads as one.
+  EXPECT_NE(r.out.find("\n# warning: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("method.sph: block ignored"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err, "");
+}
+
+// A run's warnings go to stdout and summary.json, so that a failing run leaves one message on
+// stderr (CONTRACT.md); a warning and a failure were two lines there.
+TEST(Cli, WarningsGoToStdoutAndTheSummaryAFailureIsOneLineOnStderr) {
+  const auto f = write_file("warn.yaml", kSmall);
+  const fs::path out = scratch("scene_notes");  // (no "warning" in the path: it is in messages)
+  Result r = fctlab("run '" + f.string() + "' --set method.sph.h_over_dx=1.5 --out '" +
+                    out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("fctlab: warning: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("method.sph: block ignored"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err, "");
+  auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  ASSERT_EQ(j["warnings"].size(), 1u) << j.dump();
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("method.sph"), std::string::npos);
+  // The same warning, and a failure (FD cells inverted by an impact at twice the wave speed).
+  r = fctlab("run '" + f.string() + "' --set method.sph.h_over_dx=1.5 --set "
+             "bodies.0.velocity=12000 --out '" + out.string() + "'");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_EQ(j["warnings"].size(), 1u) << j.dump();
 }
 
 TEST(Cli, RunWritesTheContractFilesAndReproducesFromResolved) {
@@ -252,11 +279,14 @@ output: {times: [1e-3, 1e-2]}
 method: {discretisation: fd, spacing: 1e-3}
 )");
   const fs::path out = scratch("sandwich");
-  Result r = fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'");
+  Result r = fctlab("run '" + scene.string() + "' --out '" + out.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("exact solution was dropped"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("warning"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("exact solution was dropped"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  ASSERT_EQ(j["warnings"].size(), 1u) << j.dump();
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("exact solution was dropped"),
+            std::string::npos);
   EXPECT_EQ(j["status"], "completed");
   ASSERT_TRUE(j.contains("exact_solution"));
   EXPECT_EQ(j["exact_solution"]["status"], "dropped");
