@@ -54,6 +54,31 @@ SphOptions SphOptions::read(const Scene& scene, Params& method) {
                     "- sigma_i) dW_ij; symmetric = sum_j m_j (sigma_i/rho_i^2 + "
                     "sigma_j/rho_j^2) dW_ij (conserves momentum)");
   o.form = form == "symmetric" ? Form::symmetric : Form::difference;
+  if (o.form == Form::symmetric) {
+    // The symmetric form's pair term m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2) is not zero-order
+    // consistent where the density jumps: for uniform stress sigma its sum is sigma/rho_i^2
+    // times the smoothed density gradient, a spurious force on the light side of every
+    // material interface (the reason multiphase SPH uses volume-based forms, e.g. Hu & Adams
+    // 2006, J. Comput. Phys. 213). Measured (fuzzing of 2026-12-17, leapfrog at Courant 0.1 to
+    // 0.5): aluminium on steel (density ratio 2.9) stops with status 3 within 64 steps,
+    // ratios 1.6-2.0 gain 11-16 % energy with status 0; the difference form (paper eq. 3),
+    // zero-order consistent, runs them cleanly up to ratios of about 60. Neighbouring bodies that
+    // touch or close in at t = 0 with densities more than 1.25x apart get this warning.
+    for (std::size_t b = 0; b + 1 < scene.bodies.size(); ++b) {
+      const Body& l = scene.bodies[b];
+      const Body& r = scene.bodies[b + 1];
+      if (l.to != r.from && !(l.velocity > r.velocity)) continue;  // apart and not closing
+      const double rl = scene.material_of(l).density(), rr = scene.material_of(r).density();
+      const double ratio = std::max(rl, rr) / std::min(rl, rr);
+      if (ratio <= 1.25) continue;
+      method.context()->warnings.push_back(fmt::format(
+          "{}: form symmetric at the interface of '{}' and '{}' (density ratio {:.3g}): this "
+          "form is not consistent across a density jump and was measured unstable at ratios "
+          "from about 1.6 (status 3 at 2.9); the difference form (the default) runs such "
+          "interfaces",
+          sp.where("form"), l.name, r.name, ratio));
+    }
+  }
   o.gradient_correction = sp.get<bool>(
       "gradient_correction", false,
       "normalise the SPH gradient by sum_j V_j (x_j - x_i) dW_ij (exact for linear fields)");

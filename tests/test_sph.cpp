@@ -419,6 +419,25 @@ TEST(Sph, SymmetricFormConservesMomentumWithFreeEndsAndContact) {
   }
 }
 
+TEST(Sph, SymmetricFormWarnsAtDensityJumps) {
+  // sph.cpp, SphOptions::read: the symmetric form is not zero-order consistent across a
+  // density jump (measured unstable from ratios of about 1.6); one material: no warning.
+  EXPECT_TRUE(build({"method.sph.form=symmetric"})->file.warnings().empty());
+  const std::vector<std::string> al = {
+      "materials.al={model: linear_elastic, density: 2700, bulk_modulus: 76e9, "
+      "shear_modulus: 26e9}",
+      "bodies.1.material=al"};
+  auto sets = al;
+  sets.push_back("method.sph.form=symmetric");
+  const auto s = build(sets);
+  ASSERT_EQ(s->file.warnings().size(), 1u);
+  EXPECT_NE(s->file.warnings()[0].find("method.sph.form: form symmetric at the interface of "
+                                       "'flyer' and 'target' (density ratio 2.89)"),
+            std::string::npos)
+      << s->file.warnings()[0];
+  EXPECT_TRUE(build(al)->file.warnings().empty());  // the difference form (the default)
+}
+
 TEST(Sph, DifferenceFormDoesNotConserveMomentum) {
   // Paper eq. 3 is not conservative (DESIGN.md Facts): the same check fails by far.
   auto s = build({});
