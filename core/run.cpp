@@ -518,18 +518,28 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     j["errors"] = nlohmann::json::array();
     for (const auto& e : r.errors) j["errors"].push_back(error_json(e));
   }
-  auto rel = [](double a, double b, double scale) { return scale > 0 ? (b - a) / scale : b - a; };
-  const double pscale = std::max(std::abs(r.initial.momentum), 1e-300);
-  const double escale = std::max(std::abs(r.initial.energy()), 1e-300);
+  // Changes relative to the initial value; a scene starting at rest and driven by a
+  // boundary has initial momentum and energy 0 (or round-off), and the ratio read 1e305
+  // (fuzzing of 2026-12-17): below 1e-12 of the final value the change is relative to the
+  // final value instead, and "..._change_relative_to" says which.
+  auto rel = [](double a, double b) {
+    const bool at_rest = std::abs(a) <= 1e-12 * std::abs(b);
+    const double scale = at_rest ? std::abs(b) : std::abs(a);
+    return std::pair{scale > 0 ? (b - a) / scale : 0.0, at_rest ? "final" : "initial"};
+  };
+  const auto [dp, dp_to] = rel(r.initial.momentum, r.final.momentum);
+  const auto [de, de_to] = rel(r.initial.energy(), r.final.energy());
   j["conservation"] = {
       {"mass_initial", r.initial.mass},
       {"mass_final", r.final.mass},
       {"momentum_initial", r.initial.momentum},
       {"momentum_final", r.final.momentum},
-      {"momentum_relative_change", rel(r.initial.momentum, r.final.momentum, pscale)},
+      {"momentum_relative_change", dp},
+      {"momentum_change_relative_to", dp_to},
       {"energy_initial", r.initial.energy()},
       {"energy_final", r.final.energy()},
-      {"energy_relative_change", rel(r.initial.energy(), r.final.energy(), escale)},
+      {"energy_relative_change", de},
+      {"energy_change_relative_to", de_to},
       {"kinetic_energy_final", r.final.kinetic_energy},
       {"strain_energy_final", r.final.strain_energy},
   };

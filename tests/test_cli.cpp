@@ -486,6 +486,33 @@ TEST(Cli, InterruptedRunsStudyStopsAndExitsOne) {
   EXPECT_NE(table.find("interrupted"), std::string::npos) << table;
 }
 
+// A scene at rest driven by a boundary starts with momentum and energy 0: the relative
+// changes read 1e305 (fuzzing of 2026-12-17); they are relative to the final values there.
+TEST(Cli, ConservationChangesOfASceneStartingAtRestAreFinite) {
+  std::string rest = kSmall;
+  rest.replace(rest.find(", velocity: 50}"), 15, "}");
+  rest += "boundaries: {left: fixed, right: {velocity: 10}}\n";
+  const auto scene = write_file("at_rest.yaml", rest);
+  const fs::path out = scratch("at_rest");
+  // (SPH: its driven end is a ghost set, so the particles start with exactly 0; FD's end node
+  // starts at the boundary's velocity.)
+  Result r = fctlab("run '" + scene.string() + "' --set method.discretisation=sph --quiet --out '" +
+                    out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto c = nlohmann::json::parse(slurp(out / "summary.json"))["conservation"];
+  EXPECT_EQ(c["energy_initial"].get<double>(), 0.0);
+  EXPECT_GT(c["energy_final"].get<double>(), 0.0);
+  EXPECT_EQ(c["energy_relative_change"].get<double>(), 1.0);  // (E - 0) / E
+  EXPECT_EQ(c["energy_change_relative_to"], "final");
+  EXPECT_EQ(c["momentum_change_relative_to"], "final");
+  const auto flyer = write_file("flyer_moving.yaml", kSmall);
+  r = fctlab("run '" + flyer.string() + "' --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  c = nlohmann::json::parse(slurp(out / "summary.json"))["conservation"];
+  EXPECT_EQ(c["energy_change_relative_to"], "initial");
+  EXPECT_LT(std::abs(c["energy_relative_change"].get<double>()), 1e-2);  // (1.4e-3 measured)
+}
+
 // Under nohup (SIGHUP ignored by the caller) a hang-up does not stop the run.
 TEST(Cli, IgnoredHangUpStaysIgnored) {
   std::string long_scene = kSmall;
