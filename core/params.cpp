@@ -11,6 +11,8 @@
 #include <sstream>
 #include <vector>
 
+#include <yaml-cpp/eventhandler.h>
+
 #include "core/errors.hpp"
 
 namespace fctlab {
@@ -145,6 +147,13 @@ static T convert(const Params& p, const std::string& key, const YAML::Node& n) {
     if constexpr (std::is_same_v<T, std::string>) {
       return n.Scalar();
     } else {
+      // A quoted scalar ("7800", yaml-cpp's tag "!") or one tagged !!str is text in YAML;
+      // as<T> converted it anyway (the contract audit of 2026-12-17: a wrong type is bad input).
+      if (n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str") {
+        p.fail(key, fmt::format("expected {}, got the text {} (quoted or tagged !!str; write "
+                                "the value without quotes)",
+                                type_name<T>(), describe(n)));
+      }
       return n.as<T>();
     }
   } catch (const YAML::Exception&) {
@@ -328,6 +337,34 @@ bool looks_binary(const std::string& text) {
 /// {b: *a}`) made this recursion run until the stack overflowed (a segmentation fault), and
 /// nested aliases (`a1: &a1 [*a0, *a0, ...]`, ten levels) expand exponentially: both are
 /// refused with a message (found by the contract audit of 2026-12-17).
+/// Parser events of one document: whether it holds anything but a null, and the line where.
+struct DocumentProbe : YAML::EventHandler {
+  bool content = false;
+  int line = 0;
+  void seen(const YAML::Mark& m) {
+    if (!content) line = m.line + 1;
+    content = true;
+  }
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { seen(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    seen(m);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    seen(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    seen(m);
+  }
+  void OnMapEnd() override {}
+};
+
 struct KeyWalk {
   const std::string& file;
   std::vector<YAML::Node> ancestors;  ///< the blocks that contain the one being walked
@@ -450,19 +487,20 @@ Params load_scene_string(const std::string& text, const std::string& name,
   }
   YAML::Node root;
   try {
+    root = YAML::Load(text);
     // A second document (after `---`) was ignored without a word (the contract audit of
-    // 2026-12-17): a file is one scene or one study.
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (!docs.empty()) root = docs.front();
-    for (std::size_t k = 1; k < docs.size(); ++k) {
-      if (docs[k].IsDefined() && !docs[k].IsNull()) {
-        const YAML::Mark m = docs[k].Mark();
-        throw InputError(fmt::format("{}{}: a second YAML document; expected the file to hold "
-                                     "one {} (remove the '---' line and what follows, or merge "
-                                     "them)",
-                                     name, m.is_null() ? std::string() : ":" + std::to_string(m.line + 1),
-                                     study ? "study" : "scene"));
-      }
+    // 2026-12-17): a file is one scene or one study. (Not YAML::LoadAll: on some malformed
+    // texts it loops, allocating, until bad_alloc; found by SceneRobustness.)
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentProbe probe;
+    parser.HandleNextDocument(probe);
+    probe = DocumentProbe{};
+    if (parser.HandleNextDocument(probe) && probe.content) {
+      throw InputError(fmt::format("{}:{}: a second YAML document; expected the file to hold "
+                                   "one {} (remove the '---' line and what follows, or merge "
+                                   "them)",
+                                   name, probe.line, study ? "study" : "scene"));
     }
   } catch (const YAML::Exception& e) {
     const int line = e.mark.is_null() ? -1 : e.mark.line + 1;

@@ -266,7 +266,15 @@ SceneFile read_scene(Params root) {
       m.fail("stabilisation", "expected none, viscosity, fct or [viscosity, fct]");
     }
   }
-  for (const auto& it : items) {
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const std::string& it = items[k];
+    for (std::size_t q = 0; q < k; ++q) {
+      if (items[q] == it) {  // [viscosity, viscosity] read as viscosity (contract audit)
+        m.fail("stabilisation", fmt::format("'{}' is listed twice; expected none, viscosity, "
+                                            "fct or [viscosity, fct]",
+                                            it));
+      }
+    }
     if (it == "viscosity") {
       s.method.stabilisation.viscosity = true;
     } else if (it == "fct") {

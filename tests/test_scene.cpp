@@ -228,6 +228,24 @@ TEST(Scene, ADirectoryGivenAsTheSceneIsNamedAsOne) {
   }
 }
 
+TEST(Scene, QuotedNumbersAndRepeatedStabilisationsAreRefused) {
+  // yaml-cpp converts the text "7800" to a number; in YAML it is text (a wrong type).
+  for (const std::string q : {"\"7800\"", "'7800'", "!!str 7800"}) {
+    const std::string msg = error_of(replace(kGood, "density: 7800", "density: " + q));
+    EXPECT_NE(msg.find("test.yaml:3: materials.steel.density: expected a number, got the text"),
+              std::string::npos)
+        << msg;
+  }
+  EXPECT_EQ(error_of(replace(kGood, "density: 7800", "density: !!float 7800")), "");
+  EXPECT_NE(error_of(kGood, {"bodies.0.velocity='50'"}).find("expected a number"),
+            std::string::npos);
+  // [viscosity, viscosity] read as viscosity; the order of two different ones is free.
+  EXPECT_NE(error_of(kGood, {"method.stabilisation=[viscosity, viscosity]"})
+                .find("method.stabilisation: 'viscosity' is listed twice"),
+            std::string::npos);
+  EXPECT_EQ(error_of(kGood, {"method.stabilisation=[fct, viscosity]"}), "");
+}
+
 TEST(Scene, UnknownKeyListsTheAllowedOnes) {
   const std::string msg = error_of(replace(kGood, "velocity: 50}", "velocity: 50, speed: 3}"));
   EXPECT_NE(msg.find("allowed here"), std::string::npos) << msg;
