@@ -1,8 +1,10 @@
 #include "core/output.hpp"
 
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -21,6 +23,25 @@ void write_atomic(const std::filesystem::path& path, const std::string& content)
     throw std::runtime_error(fmt::format("{}: write failed", path.string()));
   }
   std::filesystem::rename(tmp, path);  // atomic on POSIX within one file system
+}
+
+void remove_stale_temporaries(const std::filesystem::path& dir,
+                              const std::vector<std::string>& names) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string f = entry.path().filename().string();
+    for (const auto& name : names) {
+      const std::string prefix = "." + name + ".tmp.";
+      if (f.size() <= prefix.size() || f.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string digits = f.substr(prefix.size());
+      if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) continue;
+      const auto pid = static_cast<pid_t>(std::stol(digits));
+      // Only a writer that no longer exists: a live one (another run into this folder) keeps
+      // its file.
+      if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH)
+        std::filesystem::remove(entry.path(), ec);
+    }
+  }
 }
 
 ProfileTable::ProfileTable() : text_("time,body,X,x,velocity,stress,density\n") {}

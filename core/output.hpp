@@ -13,6 +13,12 @@ namespace fctlab {
 /// Writes `content` to `path` atomically (temporary file + rename). Throws std::runtime_error.
 void write_atomic(const std::filesystem::path& path, const std::string& content);
 
+/// Removes the temporaries `.NAME.tmp.PID` of write_atomic in `dir` whose writer process no
+/// longer exists (a run killed with SIGKILL, which no handler sees, left its 20 MB
+/// `.profiles.csv.tmp.PID`; the contract audit of 2026-12-17).
+void remove_stale_temporaries(const std::filesystem::path& dir,
+                              const std::vector<std::string>& names);
+
 /// `text` as one CSV field (RFC 4180): quoted, with its quotes doubled, when it holds a comma,
 /// a quote or a line break (body names may).
 std::string csv_field(const std::string& text);

@@ -343,6 +343,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       // its first output time must not leave another run's profiles beside its summary.
       for (const char* f : {"profiles.csv", "exact.csv", "summary.json"})
         std::filesystem::remove(options.out_dir / f);
+      remove_stale_temporaries(options.out_dir,
+                               {"profiles.csv", "exact.csv", "summary.json", "resolved.yaml"});
     } catch (const std::filesystem::filesystem_error& e) {
       throw std::runtime_error(fmt::format("output folder '{}' (--out): {}",
                                            options.out_dir.string(), e.code().message()));

@@ -5,6 +5,9 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "core/output.hpp"
 
 using namespace fctlab;
@@ -33,6 +36,33 @@ TEST(Output, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {
   }
   EXPECT_EQ(entries, 1);
   EXPECT_THROW(write_atomic(dir / "no" / "such" / "dir.txt", "x"), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST(Output, StaleTemporariesOfDeadWritersAreRemoved) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("fctlab_test_stale_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A writer that has exited: a child process's pid, reaped.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  const std::string dead = std::to_string(child), live = std::to_string(::getppid());
+  for (const std::string& f : {".profiles.csv.tmp." + dead, ".profiles.csv.tmp." + live,
+                               ".summary.json.tmp." + dead, ".other.csv.tmp." + dead,
+                               std::string(".profiles.csv.tmp.12ab"), std::string("profiles.csv")}) {
+    std::ofstream(dir / f) << "x";
+  }
+  remove_stale_temporaries(dir, {"profiles.csv", "summary.json"});
+  EXPECT_FALSE(fs::exists(dir / (".profiles.csv.tmp." + dead)));
+  EXPECT_FALSE(fs::exists(dir / (".summary.json.tmp." + dead)));
+  EXPECT_TRUE(fs::exists(dir / (".profiles.csv.tmp." + live)));  // its writer is alive
+  EXPECT_TRUE(fs::exists(dir / (".other.csv.tmp." + dead)));     // not a name asked for
+  EXPECT_TRUE(fs::exists(dir / ".profiles.csv.tmp.12ab"));       // not a pid
+  EXPECT_TRUE(fs::exists(dir / "profiles.csv"));
   fs::remove_all(dir);
 }
 
