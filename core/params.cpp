@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -91,8 +92,47 @@ Params& Params::operator=(const Params& other) {
   ctx_ = other.ctx_;
   used_ = other.used_;
   children_ = other.children_;
+  absent_hint_ = other.absent_hint_;
   return *this;
 }
+
+namespace {
+
+/// Levenshtein distance of two short key names.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// "; the block has 'methd' (line 12), a misspelling of 'method'?" when `block` holds a key
+/// other than `key` within a third of its length in edits (at least 1), else "". A missing
+/// required key was reported as missing when the file had it misspelt (`methd:` gave
+/// "method.spacing: missing required key"; the contract audit of 2026-12-17).
+std::string misspelling_hint(const YAML::Node& block, const std::string& key) {
+  if (!block.IsMap()) return "";
+  const std::size_t limit = std::max<std::size_t>(1, key.size() / 3);
+  for (auto it = block.begin(); it != block.end(); ++it) {
+    if (!it->first.IsScalar()) continue;
+    const std::string& k = it->first.Scalar();
+    if (k == key || edit_distance(k, key) > limit) continue;
+    const YAML::Mark m = it->first.Mark();
+    return fmt::format("; the block has '{}'{}, a misspelling of '{}'?", k,
+                       m.is_null() ? std::string() : fmt::format(" (line {})", m.line + 1), key);
+  }
+  return "";
+}
+
+}  // namespace
 
 std::string Params::key_path(const std::string& key) const {
   if (key.empty()) return path_;
@@ -177,7 +217,10 @@ template <class T>
 T Params::require(const std::string& key, const std::string& doc) {
   record(key, "", doc);
   YAML::Node n = lookup(key);
-  if (!n.IsDefined()) fail(key, fmt::format("missing required key ({}: {})", type_name<T>(), doc));
+  if (!n.IsDefined()) {
+    fail(key, fmt::format("missing required key ({}: {}){}", type_name<T>(), doc,
+                          absent_hint_.empty() ? misspelling_hint(in_, key) : absent_hint_));
+  }
   T v = convert<T>(*this, key, n);
   if constexpr (std::is_same_v<T, double>) {
     if (!std::isfinite(v)) fail(key, "expected a finite number");
@@ -261,6 +304,7 @@ Params Params::child(const std::string& key, const std::string& doc) {
     fail(key, fmt::format("expected a mapping of keys, got {}", describe(n)));
   }
   Params c(n.IsDefined() ? n : YAML::Node(YAML::NodeType::Undefined), key_path(key), ctx_);
+  if (!n.IsDefined()) c.absent_hint_ = absent_hint_.empty() ? misspelling_hint(in_, key) : absent_hint_;
   out_[key] = YAML::Node(YAML::NodeType::Map);
   c.out_.reset(out_[key]);
   children_->push_back(c);
@@ -272,7 +316,10 @@ std::vector<Params> Params::list(const std::string& key, const std::string& doc,
   YAML::Node n = lookup(key);
   std::vector<Params> items;
   if (!n.IsDefined() || n.IsNull()) {
-    if (required) fail(key, fmt::format("missing required list ({})", doc));
+    if (required) {
+      fail(key, fmt::format("missing required list ({}){}", doc,
+                            absent_hint_.empty() ? misspelling_hint(in_, key) : absent_hint_));
+    }
     return items;
   }
   if (!n.IsSequence()) fail(key, fmt::format("expected a list, got {}", describe(n)));

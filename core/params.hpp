@@ -102,6 +102,9 @@ class Params {
   std::shared_ptr<ParamContext> ctx_;
   std::shared_ptr<std::set<std::string>> used_;
   std::shared_ptr<std::vector<Params>> children_;
+  /// For a block the file leaves out: "; ... 'methd' ..." when its parent has a key that looks
+  /// like a misspelling of its name, appended to the messages of its missing keys.
+  std::string absent_hint_;
 
   YAML::Node lookup(const std::string& key) const;
   void record(const std::string& key, const std::string& fallback, const std::string& doc);

@@ -246,6 +246,24 @@ TEST(Scene, QuotedNumbersAndRepeatedStabilisationsAreRefused) {
   EXPECT_EQ(error_of(kGood, {"method.stabilisation=[fct, viscosity]"}), "");
 }
 
+TEST(Scene, AMissingKeyNamesItsLikelyMisspelling) {
+  // `methd:` read as a missing method block ("method.spacing: missing required key").
+  std::string msg = error_of(replace(kGood, "method:", "methd:"));
+  EXPECT_NE(msg.find("method.spacing: missing required key"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the block has 'methd' (line 9), a misspelling of 'method'?"),
+            std::string::npos)
+      << msg;
+  msg = error_of(replace(kGood, "bodies:", "bodys:"));
+  EXPECT_NE(msg.find("'bodys' (line 4), a misspelling of 'bodies'?"), std::string::npos) << msg;
+  msg = error_of(replace(kGood, "spacing:", "spacng:"));
+  EXPECT_NE(msg.find("'spacng' (line 10), a misspelling of 'spacing'?"), std::string::npos)
+      << msg;
+  // Nothing alike: no hint.
+  msg = error_of(replace(kGood, "spacing: 1.25e-4", "resolution: 1.25e-4"));
+  EXPECT_NE(msg.find("method.spacing: missing required key"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("misspelling"), std::string::npos) << msg;
+}
+
 TEST(Scene, UnknownKeyListsTheAllowedOnes) {
   const std::string msg = error_of(replace(kGood, "velocity: 50}", "velocity: 50, speed: 3}"));
   EXPECT_NE(msg.find("allowed here"), std::string::npos) << msg;
