@@ -104,6 +104,14 @@ int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std:
 
 int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
   Simulation sim = build_simulation(read_scene_file(scene, sets));
+  // The integrator's set-up reads what only it can check (PETSc's options string: an option
+  // no PETSc object reads passed `check` and failed `run` with status 2; the contract audit
+  // of 2026-12-17). It takes no step.
+  {
+    std::vector<double> y0(sim.discretisation->size());
+    sim.discretisation->initial_state(y0);
+    sim.integrator->init(*sim.discretisation, 0.0, y0);
+  }
   std::printf("# %s: valid scene; resolved (every default filled in):\n", scene.c_str());
   std::printf("%s", sim.file.resolved_yaml().c_str());
   std::printf("\n# components this scene builds:\n");

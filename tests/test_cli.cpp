@@ -135,6 +135,19 @@ TEST(Cli, BadInputExitsWithStatus2AndOneClearMessage) {
   }
 }
 
+// `check` sets the integrator up (no step): an option no PETSc object reads passed `check`
+// and failed `run` (the contract audit of 2026-12-17).
+TEST(Cli, CheckRejectsWhatOnlyTheIntegratorsSetUpSees) {
+  const auto f = write_file("petsc_check.yaml", kSmall);
+  const std::string petsc = "' --set method.integrator.name=petsc --set "
+                            "'method.integrator.options=-ts_type rk";
+  Result r = fctlab("check '" + f.string() + petsc + " -ts_bogus 3'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("PETSc did not read the option -ts_bogus"), std::string::npos) << r.err;
+  r = fctlab("check '" + f.string() + petsc + "'");
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
 TEST(Cli, UnusedMethodBlockIsAWarningNotAnError) {
   const auto f = write_file("extra.yaml", kSmall + "  # \n");
   const Result r = fctlab("check '" + f.string() + "' --set method.sph.h_over_dx=1.5");
