@@ -349,6 +349,19 @@ void Params::ignore(const std::string& key, const std::string& why) {
   if (has(key)) ctx_->warnings.push_back(fmt::format("{}: block ignored: {}", where(key), why));
 }
 
+void Params::finish_child(const std::string& key) const {
+  const std::string kp = key_path(key);
+  for (const auto& c : *children_)
+    if (c.path_ == kp) c.finish();
+}
+
+Params Params::detached() const {
+  auto ctx = std::make_shared<ParamContext>();
+  ctx->file = ctx_->file;
+  ctx->overridden = ctx_->overridden;
+  return Params(in_, path_, ctx);
+}
+
 void Params::finish() const {
   if (in_.IsMap()) {
     for (auto it = in_.begin(); it != in_.end(); ++it) {

@@ -83,6 +83,11 @@ class Params {
 
   /// Rejects keys that were never read, here and in every child taken from this view.
   void finish() const;
+  /// finish() of the children taken for `key` only.
+  void finish_child(const std::string& key) const;
+  /// A view of the same input with a context of its own (what it reads is not recorded in
+  /// this one's docs, warnings or resolved tree): to check a block without using it.
+  Params detached() const;
 
   const std::string& path() const { return path_; }
   std::string key_path(const std::string& key) const;

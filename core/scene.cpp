@@ -302,9 +302,19 @@ SceneFile read_scene_file(const std::string& file, const std::vector<std::string
   return read_scene(load_scene_file(file, overrides));
 }
 
+Registry<MethodBlockCheck>& method_block_checks() {
+  static Registry<MethodBlockCheck> r("method block check");
+  return r;
+}
+
 void SceneFile::finish() {
   for (const auto& b : kOptionalMethodBlocks) {
     if (!method.was_read(b)) {
+      if (method.has(b) && method_block_checks().contains(b)) {
+        Params view = method.detached();
+        method_block_checks().at(b, b).make(scene, view);
+        view.finish_child(b);
+      }
       method.ignore(b, fmt::format("not used by discretisation '{}' with stabilisation {}",
                                    scene.method.discretisation, scene.method.stabilisation.text()));
     }

@@ -2,12 +2,14 @@
 // The scene of CONTRACT.md, validated: materials, bodies (left to right), boundaries,
 // interfaces, times, and the method. Method-specific blocks (method.sph, method.fct, ...)
 // are read by the components that use them, through `SceneFile::method`.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/material.hpp"
 #include "core/params.hpp"
+#include "core/registry.hpp"
 
 namespace fctlab {
 
@@ -87,6 +89,14 @@ struct SceneFile {
   std::string resolved_yaml() const;
   const std::vector<std::string>& warnings() const { return root.context()->warnings; }
 };
+
+/// Checks of an optional method block (sph, fd, fv, viscosity, fct) that the scene's method
+/// does not use, by the reader of the component that would use it (fd/ and sph/ register
+/// them): the block is still ignored (a warning), but its keys and values must be valid, as
+/// CONTRACT.md asks of every key (an unknown key in an unused block was only the warning;
+/// the contract audit of 2026-12-17). The check reads a detached view of `method`.
+using MethodBlockCheck = std::function<void(const Scene&, Params& method)>;
+Registry<MethodBlockCheck>& method_block_checks();
 
 /// Reads and validates the core of a scene. Throws InputError (exit status 2).
 SceneFile read_scene(Params root);

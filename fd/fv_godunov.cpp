@@ -49,6 +49,34 @@ void with_phi(limiters::TvdLimiter l, F&& f) {
 
 }  // namespace
 
+GodunovFv::FvBlock GodunovFv::read_block(Params& method, bool fct) {
+  namespace lim = limiters;
+  FvBlock b{method.child("fv",
+                         "options of the cell-centred finite-volume solver (exact "
+                         "acoustic Riemann solver at every face)"),
+            "", lim::TvdLimiter::none, Time::one_step, true};
+  Params& p = b.params;
+  b.limiter_name = p.get_choice(
+      "limiter", fct ? "lax_wendroff" : "mc", lim::tvd_limiter_names(),
+      "wave limiter phi(theta) (LeVeque 2002, Ch. 6): none (first-order Godunov), minmod, "
+      "superbee, van_leer, mc, lax_wendroff (phi = 1, unlimited); default mc, or lax_wendroff "
+      "(the high-order step that FCT corrects) with stabilisation fct");
+  b.limiter = lim::parse_tvd_limiter(b.limiter_name);  // get_choice validated the name
+  const std::string time = p.get_choice(
+      "time", "one_step", {"one_step", "semi_discrete"},
+      "one_step: the wave-propagation update as its own step (integrator forward_euler: its "
+      "step is the Godunov step, post_step adds the limited correction fluxes); semi_discrete: "
+      "Godunov flux of limited MUSCL slopes as the rhs of a Runge-Kutta integrator");
+  b.time = time == "one_step" ? Time::one_step : Time::semi_discrete;
+  const std::string vars = p.get_choice(
+      "zalesak_variables", "characteristic", {"characteristic", "conserved"},
+      "what Zalesak's FCT (stabilisation fct, method.fct.limiter zalesak) bounds: characteristic "
+      "(Z v + sigma and Z v - sigma, each wave family's antidiffusive flux limited on its own) or "
+      "conserved (velocity and stress separately, as the post-step filters do)");
+  b.characteristic = vars == "characteristic";
+  return b;
+}
+
 GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
   namespace lim = limiters;
   const Stabilisation& st = scene.method.stabilisation;
@@ -58,27 +86,12 @@ GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
                 "dissipation): use stabilisation none (the TVD limiter of method.fv.limiter) or "
                 "fct");
   }
-  Params p = method.child("fv",
-                          "options of the cell-centred finite-volume solver (exact "
-                          "acoustic Riemann solver at every face)");
-  const std::string lim_name = p.get_choice(
-      "limiter", st.fct ? "lax_wendroff" : "mc", lim::tvd_limiter_names(),
-      "wave limiter phi(theta) (LeVeque 2002, Ch. 6): none (first-order Godunov), minmod, "
-      "superbee, van_leer, mc, lax_wendroff (phi = 1, unlimited); default mc, or lax_wendroff "
-      "(the high-order step that FCT corrects) with stabilisation fct");
-  limiter_ = lim::parse_tvd_limiter(lim_name);  // get_choice validated the name
-  const std::string time = p.get_choice(
-      "time", "one_step", {"one_step", "semi_discrete"},
-      "one_step: the wave-propagation update as its own step (integrator forward_euler: its "
-      "step is the Godunov step, post_step adds the limited correction fluxes); semi_discrete: "
-      "Godunov flux of limited MUSCL slopes as the rhs of a Runge-Kutta integrator");
-  time_ = time == "one_step" ? Time::one_step : Time::semi_discrete;
-  const std::string vars = p.get_choice(
-      "zalesak_variables", "characteristic", {"characteristic", "conserved"},
-      "what Zalesak's FCT (stabilisation fct, method.fct.limiter zalesak) bounds: characteristic "
-      "(Z v + sigma and Z v - sigma, each wave family's antidiffusive flux limited on its own) or "
-      "conserved (velocity and stress separately, as the post-step filters do)");
-  characteristic_ = vars == "characteristic";
+  FvBlock block = read_block(method, st.fct);
+  Params& p = block.params;
+  const std::string& lim_name = block.limiter_name;
+  limiter_ = block.limiter;
+  time_ = block.time;
+  characteristic_ = block.characteristic;
   if (st.fct) fct_ = limiters::read_fct_options(method);
 
   const std::string& integ = scene.method.integrator.name;

@@ -140,6 +140,17 @@ namespace fctlab::fd {
 class GodunovFv final : public Discretisation {
  public:
   enum class Time { one_step, semi_discrete };
+  /// The method.fv block as read (its Params view for messages about its keys).
+  struct FvBlock {
+    Params params;
+    std::string limiter_name;
+    limiters::TvdLimiter limiter;
+    Time time;
+    bool characteristic;
+  };
+  /// Reads method.fv (defaults: limiter mc, or lax_wendroff when `fct`); the constructor's
+  /// reader, and the check of an fv block that a scene of another method carries.
+  static FvBlock read_block(Params& method, bool fct);
 
   /// Reads method.fv (and method.fct when the stabilisation includes fct).
   GodunovFv(const Scene& scene, Params& method);

@@ -3,8 +3,11 @@
 #include <memory>
 
 #include "core/discretisation.hpp"
+#include "core/scene.hpp"
 #include "fd/fv_godunov.hpp"
 #include "fd/staggered_fd.hpp"
+#include "fd/viscosity.hpp"
+#include "limiters/fct_params.hpp"
 
 namespace fctlab {
 
@@ -26,6 +29,21 @@ void register_fd() {
       });
   // The wave-propagation scheme is a one-step method (method.fv.time: one_step).
   preferred_integrators()["fv"] = "forward_euler";
+
+  // Checks of these blocks when the scene's method does not use them (core/scene.hpp).
+  method_block_checks().add("fd", "staggered FD options (none yet)",
+                            [](const Scene&, Params& method) {
+                              method.child("fd", "options of the staggered-grid FD solver");
+                            });
+  method_block_checks().add("fv", "FV options", [](const Scene& scene, Params& method) {
+    fd::GodunovFv::read_block(method, scene.method.stabilisation.fct);
+  });
+  // SPH's Monaghan reader takes the same keys (alpha, beta >= 0), with other defaults.
+  method_block_checks().add("viscosity", "artificial viscosity coefficients",
+                            [](const Scene&, Params& method) { fd::VnrViscosity::read(method); });
+  method_block_checks().add("fct", "FCT options", [](const Scene&, Params& method) {
+    limiters::read_fct_options(method);
+  });
 }
 
 }  // namespace fctlab

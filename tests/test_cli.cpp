@@ -156,6 +156,19 @@ TEST(Cli, UnusedMethodBlockIsAWarningNotAnError) {
   EXPECT_NE(r.out.find("\n# warning: "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("method.sph: block ignored"), std::string::npos) << r.out;
   EXPECT_EQ(r.err, "");
+  // Ignored, but still checked by the reader of the component that would use it: an unknown
+  // key or a bad value in an unused block was only the warning (the contract audit).
+  for (const auto& [set, mention] : std::vector<std::pair<std::string, std::string>>{
+           {"method.sph.kernl=cubic_spline", "method.sph.kernl: unknown key"},
+           {"method.sph.kernel=gauss", "method.sph.kernel: unknown name 'gauss'"},
+           {"method.fct.limitr=widened", "method.fct.limitr: unknown key"},
+           {"method.fct.diffusion=0.9", "method.fct.diffusion: value 0.9 is out of range"},
+           {"method.fv.limiter=smooth", "method.fv.limiter: unknown name 'smooth'"},
+           {"method.viscosity.beta=-2", "method.viscosity.beta: value -2 is out of range"}}) {
+    const Result bad = fctlab("check '" + f.string() + "' --set " + set);
+    EXPECT_EQ(bad.status, 2) << set << "\n" << bad.err;
+    EXPECT_NE(bad.err.find(mention), std::string::npos) << set << "\n" << bad.err;
+  }
 }
 
 // A run's warnings go to stdout and summary.json, so that a failing run leaves one message on
