@@ -20,6 +20,8 @@
 
 namespace fctlab {
 
+class Integrator;  // core/integrator.hpp
+
 /// A contiguous named range of the state vector, e.g. {"velocity", offset, n}.
 struct FieldRange {
   std::string name;
@@ -147,6 +149,12 @@ class Discretisation {
   virtual void check_state(double t, std::span<const double> y) const { (void)t, (void)y; }
   /// True when post_step changes the state (integrators that cannot call it refuse to run).
   virtual bool needs_post_step() const { return false; }
+  /// Warnings about running with `integ` at Courant number `cfl` (a stability bound that the
+  /// pair exceeds, say); build_simulation adds them to the scene's warnings.
+  virtual std::vector<std::string> integrator_warnings(const Integrator& integ, double cfl) const {
+    (void)integ, (void)cfl;
+    return {};
+  }
   /// Samples for profiles.csv and the error norms.
   virtual std::vector<ProfilePoint> profile(std::span<const double> y) const = 0;
   /// Mass, momentum and energy of a state.

@@ -125,6 +125,9 @@ namespace {
 class ForwardEuler final : public FixedStepIntegrator {
  public:
   using FixedStepIntegrator::FixedStepIntegrator;
+  std::optional<std::complex<double>> stability_function(std::complex<double> z) const override {
+    return 1.0 + z;  // R(z) = 1 + z
+  }
   std::string name() const override { return "forward_euler"; }
   IntegratorProperties properties() const override { return {1, 1, true, true, true, false}; }
 
@@ -173,6 +176,9 @@ class Leapfrog final : public FixedStepIntegrator {
 class Ssprk2 final : public FixedStepIntegrator {
  public:
   using FixedStepIntegrator::FixedStepIntegrator;
+  std::optional<std::complex<double>> stability_function(std::complex<double> z) const override {
+    return 1.0 + z * (1.0 + 0.5 * z);  // R(z) = 1 + z + z^2/2 (two stages, order 2)
+  }
   std::string name() const override { return "ssprk2"; }
   IntegratorProperties properties() const override { return {2, 2, true, true, true, false}; }
 
@@ -196,6 +202,9 @@ class Ssprk2 final : public FixedStepIntegrator {
 class Ssprk3 final : public FixedStepIntegrator {
  public:
   using FixedStepIntegrator::FixedStepIntegrator;
+  std::optional<std::complex<double>> stability_function(std::complex<double> z) const override {
+    return 1.0 + z * (1.0 + z * (0.5 + z / 6.0));  // R(z) = 1 + z + z^2/2 + z^3/6 (three stages, order 3)
+  }
   std::string name() const override { return "ssprk3"; }
   IntegratorProperties properties() const override { return {3, 3, true, true, true, false}; }
 

@@ -12,7 +12,9 @@
 // Fixed-step methods take dt = cfl * d.max_stable_dt(y), re-evaluated every step.
 // properties() says the order, stage count, explicit or not, and whether the method is
 // strong-stability-preserving (SSP: a convex combination of forward-Euler steps).
+#include <complex>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -62,6 +64,13 @@ class Integrator {
   virtual double time() const = 0;
   virtual std::span<const double> state() const = 0;
   virtual IntegratorStats stats() const = 0;
+  /// The linear stability function R(z) of one fixed step (y_{n+1} = R(h lambda) y_n on
+  /// y' = lambda y) for methods that have one, explicit Runge-Kutta; nullopt for the others
+  /// (the leapfrog is a partitioned method, implicit and adaptive ones are not checked this
+  /// way). Discretisation::integrator_warnings uses it for Courant bounds.
+  virtual std::optional<std::complex<double>> stability_function(std::complex<double>) const {
+    return std::nullopt;
+  }
 };
 
 /// Base of the built-in fixed-step methods: owns y in a std::vector and implements

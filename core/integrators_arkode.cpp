@@ -101,6 +101,21 @@ class ErkIntegrator final : public SundialsIntegrator {
     return p;
   }
   int embedding_order() const { return p_; }
+  /// R(z) = 1 + z b^T Y of the explicit table, Y_i = 1 + z sum_{j<i} a_ij Y_j (the stage
+  /// values on y' = lambda y, z = h lambda; Hairer & Wanner II, Sec. IV.2); fixed steps only.
+  std::optional<std::complex<double>> stability_function(std::complex<double> z) const override {
+    if (opt_.adaptive) return std::nullopt;
+    const Table t = load_erk(table_name_);
+    std::vector<std::complex<double>> Y(static_cast<std::size_t>(t->stages));
+    std::complex<double> r = 1.0;
+    for (int i = 0; i < t->stages; ++i) {
+      std::complex<double> sum = 0.0;
+      for (int j = 0; j < i; ++j) sum += t->A[i][j] * Y[static_cast<std::size_t>(j)];
+      Y[static_cast<std::size_t>(i)] = 1.0 + z * sum;
+      r += z * t->b[i] * Y[static_cast<std::size_t>(i)];
+    }
+    return r;
+  }
 
  protected:
   bool fast_vector_ops() const override { return true; }  // no Newton solve (see the base)

@@ -312,6 +312,8 @@ Simulation build_simulation(SceneFile file) {
   sim.discretisation = dentry.make(s, sim.file.method);
   const auto& ientry = integrators().at(s.method.integrator.name, sim.file.integrator.where("name"));
   sim.integrator = ientry.make(sim.file.integrator, s.method.integrator.cfl);
+  for (auto& w : sim.discretisation->integrator_warnings(*sim.integrator, s.method.integrator.cfl))
+    sim.file.root.context()->warnings.push_back(std::move(w));
   sim.file.finish();  // unknown keys anywhere are errors now
   if (sim.discretisation->needs_post_step() && !sim.integrator->properties().post_step_hook) {
     std::vector<std::string> why;

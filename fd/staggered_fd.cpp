@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 
+#include "core/integrator.hpp"
 #include "limiters/fct_params.hpp"
 
 namespace fctlab::fd {
@@ -48,6 +50,7 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   if (scene.method.stabilisation.viscosity) viscosity_ = VnrViscosity::read(method);
   if (scene.method.stabilisation.fct) {
     fct_.emplace(Fct{limiters::read_fct_options(method), {}});
+    fct_where_ = method.where("fct");
     warn_fct_stability(scene, method, fct_->options);
   }
   contact_ = SeparableContact(grid_.contacts);
@@ -55,6 +58,35 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   velocity_scale_ = scene.velocity_scale();
   // The code path is chosen once: no per-cell test for a disabled viscosity.
   kick_ = viscosity_ ? &StaggeredFd::kick<true> : &StaggeredFd::kick<false>;
+}
+
+/// The leapfrog's bound (warn_fct_stability above) for an explicit Runge-Kutta method with
+/// stability function R: the semi-discrete grid-scale mode (k dX = pi) has the eigenvalues
+/// +-2i c / dX, so one step multiplies it by R(2i lambda), and the filter's diffusion of the
+/// old values moves that to R(2i lambda) - 4 eta1; stable only while
+///     |R(2i lambda) - 4 eta1| <= 1.
+/// For ssprk3 and eta1 = 1/8 that is lambda <= 0.65 (|.| = 0.995 at 0.65; the fuzzing of
+/// 2026-12-17 measured runs stable at 0.6 and failing, or finishing with 97 % overshoot, at
+/// 0.69-0.7). Explicit Runge-Kutta methods that report no R (PETSc's) are not checked.
+std::vector<std::string> StaggeredFd::integrator_warnings(const Integrator& integ,
+                                                          double cfl) const {
+  if (!fct_) return {};
+  const auto growth = [&](double lambda) -> std::optional<double> {
+    const auto r = integ.stability_function(std::complex<double>(0.0, 2.0 * lambda));
+    if (!r) return std::nullopt;
+    const double eta1 = limiters::fct_coefficients(fct_->options, lambda).diffusion;
+    return std::abs(*r - 4.0 * eta1);
+  };
+  const auto g = growth(cfl);
+  if (!g || *g <= 1.0 + 1e-12) return {};
+  double bound = 0;  // the largest stable Courant number below cfl, to 0.005
+  for (double l = 0.005; l < cfl && *growth(l) <= 1.0 + 1e-12; l += 0.005) bound = l;
+  return {fmt::format(
+      "{}: FCT diffusion on FD under {} at Courant number {:.4g}: the grid-scale mode grows by "
+      "|R(2i cfl) - 4 eta1| = {:.4g} per step (R the method's stability function), which "
+      "needs cfl <= about {:.3g} (a necessary condition; the stability study measures each "
+      "method's limit): expect the run to blow up where the limiter removes the antidiffusion",
+      fct_where_, integ.name(), cfl, *g, bound)};
 }
 
 std::vector<FieldRange> StaggeredFd::fields() const {

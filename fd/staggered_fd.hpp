@@ -90,6 +90,8 @@ class StaggeredFd final : public Discretisation {
   void post_step(double t_new, double dt, std::span<const double> y_old,
                  std::span<double> y_new) override;
   bool needs_post_step() const override { return fct_.has_value() || !contact_.empty(); }
+  /// FCT under an explicit Runge-Kutta method: the grid-scale Courant bound (see the .cpp).
+  std::vector<std::string> integrator_warnings(const Integrator& integ, double cfl) const override;
   /// A cell compressed below kMinLengthRatio of its reference length, or inverted
   /// (fd/staggered_grid.hpp), is a NumericalError.
   void check_state(double t, std::span<const double> y) const override;
@@ -114,6 +116,7 @@ class StaggeredFd final : public Discretisation {
   StaggeredGrid grid_;
   std::optional<VnrViscosity> viscosity_;
   std::optional<Fct> fct_;
+  std::string fct_where_;  ///< "file:line: method.fct", for the warnings about it
   SeparableContact contact_;
   std::vector<double> body_velocity_;  ///< initial velocity of each body, m/s
   double velocity_scale_ = 1;          ///< Scene::velocity_scale, m/s

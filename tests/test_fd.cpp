@@ -496,6 +496,36 @@ TEST_P(FdFctAccuracy, FlyerMeetsTheRequiredAccuracy) {
 INSTANTIATE_TEST_SUITE_P(Limiters, FdFctAccuracy,
                          ::testing::Values("widened", "boris_book", "zalesak"));
 
+TEST(FdFct, RungeKuttaCourantBoundOfTheDiffusionStep) {
+  // fd/staggered_fd.cpp, StaggeredFd::integrator_warnings: |R(2i cfl) - 4 eta1| <= 1 with the
+  // method's stability function R. Predicted about 0.65 for ssprk3 and its 4-stage ARKODE
+  // relative Bogacki-Shampine, exactly 0.5 for ssprk2 (the stability study measured 0.656,
+  // 0.656 and 0.5); a method with no R (the leapfrog: its own bound) gets no such warning.
+  const auto warnings = [](const std::string& integ, double cfl) {
+    FdRun r({"method.stabilisation=fct", "method.integrator.name=" + integ,
+             "method.integrator.cfl=" + std::to_string(cfl)});
+    return r.d->integrator_warnings(*r.integ, cfl);
+  };
+  EXPECT_TRUE(warnings("ssprk3", 0.64).empty());
+  ASSERT_EQ(warnings("ssprk3", 0.67).size(), 1u);
+  EXPECT_NE(warnings("ssprk3", 0.67)[0].find("needs cfl <= about 0.65"), std::string::npos)
+      << warnings("ssprk3", 0.67)[0];
+  EXPECT_TRUE(warnings("ARKODE_BOGACKI_SHAMPINE_4_2_3", 0.64).empty());
+  EXPECT_EQ(warnings("ARKODE_BOGACKI_SHAMPINE_4_2_3", 0.67).size(), 1u);
+  EXPECT_TRUE(warnings("ssprk2", 0.5).empty());
+  EXPECT_EQ(warnings("ssprk2", 0.51).size(), 1u);
+  EXPECT_TRUE(warnings("leapfrog", 0.7).empty());
+  // The warned run does blow up; the one below the bound stays bounded.
+  FdRun stable({"method.stabilisation=fct", "method.integrator.name=ssprk3",
+                "method.integrator.cfl=0.62", "method.spacing=5e-4"});
+  stable.advance(28e-6);
+  EXPECT_LT(stable.max_abs_velocity(), 51.0);
+  FdRun unstable({"method.stabilisation=fct", "method.integrator.name=ssprk3",
+                  "method.integrator.cfl=0.70", "method.spacing=5e-4"});
+  unstable.advance(28e-6);
+  EXPECT_GT(unstable.max_abs_velocity(), 1e3);
+}
+
 TEST(FdFct, LeapfrogCourantBoundOfTheDiffusionStep) {
   // fd/staggered_fd.cpp, warn_fct_stability: eta1 = 1/8 on the leapfrog is stable only for
   // cfl <= sqrt((1 - 2 eta1) / 2) = 0.612. Measured: bounded at 0.60, blows up at 0.63.
