@@ -57,8 +57,12 @@ SolverOptions read_solver_options(Params& block, bool implicit, bool adaptive_de
   o.adaptive = block.get<bool>("adaptive", adaptive_default,
                                "true: error-controlled steps (rtol, atol); false: fixed step "
                                "cfl * stable step");
-  o.rtol = block.get_positive("rtol", o.rtol,
-                              "relative tolerance (adaptive steps; Newton test of implicit methods)");
+  // Below about 1e-15 no double-precision solver can meet it (SUNDIALS stops with "too much
+  // accuracy requested", which read as a numerical failure, status 3: the contract audit of
+  // 2026-12-17); above 1 it is no tolerance.
+  o.rtol = block.get_number("rtol", o.rtol, 1e-15, 1.0,
+                            "relative tolerance (adaptive steps; Newton test of implicit "
+                            "methods), 1e-15 to 1");
   o.atol = block.get_positive("atol", o.atol,
                               "absolute tolerance, relative to each field's scale "
                               "(Discretisation::tolerance_scales)");

@@ -11,9 +11,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -143,7 +145,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scene and write profiles.csv, summary.json, resolved.yaml");
   run->add_option("scene", scene, "scene file (YAML)")->required();
   run->add_option("--set", sets, "override a key: PATH=VALUE (repeatable)");
-  run->add_option("--out", out, "output folder (default out/<scene name>)");
+  auto* run_out = run->add_option("--out", out, "output folder (default out/<scene name>)");
   run->add_flag("--quiet", quiet, "no progress line, no summary on stdout");
   bool timers = false;
   run->add_flag("--timers", timers,
@@ -166,7 +168,7 @@ int main(int argc, char** argv) {
 
   auto* stu = app.add_subcommand("study", "run a study file (a set of runs, a table, plots)");
   stu->add_option("study", study, "study file (YAML)")->required();
-  stu->add_option("--out", out, "output folder (default out/<study name>)");
+  auto* study_out = stu->add_option("--out", out, "output folder (default out/<study name>)");
   stu->add_option("--set", sets, "override a key of every run: PATH=VALUE (repeatable)");
   std::vector<std::string> study_sets;
   stu->add_option("--study-set", study_sets,
@@ -191,6 +193,22 @@ int main(int argc, char** argv) {
     return kExitInput;
   }
 
+  // `--out ''` fell back to the default folder without a word (the contract audit).
+  for (const auto* o : {run_out, study_out}) {
+    if (o->count() > 0 && out.empty()) {
+      std::fprintf(stderr, "fctlab: error: --out: empty path; expected a folder name\n");
+      return kExitInput;
+    }
+  }
+  // `check` and `list` print their whole result on stdout: a failed write (a full disk,
+  // /dev/full) exited 0 with the output lost (the contract audit).
+  const auto stdout_written = [](int rc) {
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::fprintf(stderr, "fctlab: error: writing to stdout failed: %s\n", std::strerror(errno));
+      return rc == 0 ? kExitOther : rc;
+    }
+    return rc;
+  };
   try {
     if (run->parsed()) {
       if (!(progress_every >= 0) || !std::isfinite(progress_every)) {
@@ -200,10 +218,10 @@ int main(int argc, char** argv) {
       }
       return cmd_run(scene, sets, out, quiet, progress_every, plot, timers);
     }
-    if (chk->parsed()) return cmd_check(scene, sets);
+    if (chk->parsed()) return stdout_written(cmd_check(scene, sets));
     if (lst->parsed()) {
       print_catalogue(stdout);
-      return 0;
+      return stdout_written(0);
     }
     if (stu->parsed()) {
       StudyOptions o;

@@ -148,6 +148,23 @@ TEST(Cli, CheckRejectsWhatOnlyTheIntegratorsSetUpSees) {
   EXPECT_EQ(r.status, 0) << r.err;
 }
 
+// `check` and `list` exited 0 when their output could not be written; `--out ''` fell back
+// to the default folder (the contract audit of 2026-12-17).
+TEST(Cli, LostOutputAndEmptyOutFolderAreErrors) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  const fs::path err = scratch("full") / "err";
+  for (const std::string args : {"check '" + kScene + "'", std::string("list")}) {
+    const std::string cmd = std::string("'") + FCTLAB_EXE + "' " + args + " >/dev/full 2>'" +
+                            err.string() + "'";
+    const int raw = std::system(cmd.c_str());
+    EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1) << args;
+    EXPECT_NE(slurp(err).find("writing to stdout failed"), std::string::npos) << slurp(err);
+  }
+  const Result r = fctlab("run '" + kScene + "' --out ''");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("--out: empty path"), std::string::npos) << r.err;
+}
+
 TEST(Cli, UnusedMethodBlockIsAWarningNotAnError) {
   const auto f = write_file("extra.yaml", kSmall + "  # \n");
   const Result r = fctlab("check '" + f.string() + "' --set method.sph.h_over_dx=1.5");

@@ -251,6 +251,10 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
   EXPECT_THROW(build("ARKODE_SDIRK_2_1_2", 0.5, "{krylov_dim: 0}"), InputError);
   EXPECT_THROW(build("ARKODE_HEUN_EULER_2_1_2", 0.5, "{krylov_dim: 5}"), InputError);  // unknown key
   EXPECT_THROW(build("petsc", 0.5, "{rtol: -1}"), InputError);
+  // Below double precision: SUNDIALS' "too much accuracy" (status 3) before; now bad input.
+  EXPECT_THROW(build("ARKODE_HEUN_EULER_2_1_2", 0.5, "{adaptive: true, rtol: 1e-30}"), InputError);
+  EXPECT_THROW(build("cvode_bdf", 0.5, "{rtol: 2}"), InputError);
+  EXPECT_NO_THROW(build("cvode_bdf", 0.5, "{rtol: 1e-15}"));
   // PETSc options are checked when PETSc is up, i.e. at init.
   WaveGrid grid(8, 1.0, 0.0, false);
   std::vector<double> y0(grid.size());
