@@ -72,6 +72,9 @@ struct ExactTracker {
 };
 
 /// Per-step checks (always on, O(N)): finite state, interruption; and the progress line.
+/// The most steps a run may take (RunObserver's crawl test, run_simulation's end-time test).
+constexpr double kMaxSteps = 1e9;
+
 class RunObserver final : public StepObserver {
  public:
   RunObserver(const Discretisation& d, ExactTracker& exact, double e0, double t_end,
@@ -191,7 +194,6 @@ class RunObserver final : public StepObserver {
   /// stopped, rather than left to crawl for days. A single small step (one that lands on an
   /// output time) cannot trigger it: the test uses the mean step of the whole window.
   static constexpr long kCrawlWindow = 4096;  // a power of 2 (the mask above)
-  static constexpr double kMaxSteps = 1e9;
   void check_crawl(double t, long step) {
     const double mean_dt = (t - window_t_) / static_cast<double>(kCrawlWindow);
     const bool first = !window_started_;
@@ -332,12 +334,35 @@ Simulation build_simulation(SceneFile file) {
   return sim;
 }
 
+void check_step_budget(Simulation& sim) {
+  // A scene whose end time needs more than the step budget at the initial stable step ran
+  // until the crawl test stopped it as a "step size collapse" (status 3; end_time 1e3 s on
+  // a 0.1 m bar, the contract audit of 2026-12-17): an out-of-range input, refused before
+  // anything is written. (The multirate methods' steps follow the non-stiff estimate;
+  // adaptive ones choose their own.)
+  const Scene& s = sim.file.scene;
+  const Discretisation& d = *sim.discretisation;
+  std::vector<double> y0(d.size());
+  d.initial_state(y0);
+  const double dt0 = s.method.integrator.cfl * d.max_stable_dt_nonstiff(y0);  // s
+  const double steps = s.end_time / dt0;
+  if (!sim.integrator->properties().adaptive && std::isfinite(steps) && steps > kMaxSteps) {
+    sim.file.root.fail(
+        "end_time", fmt::format("end time {:.4g} s needs about {:.2g} steps of {:.3g} s (cfl {} "
+                                "times the initial stable step); at most {:.0e} are allowed: "
+                                "expected a shorter end time or a coarser spacing",
+                                s.end_time, steps, dt0, format_number(s.method.integrator.cfl),
+                                kMaxSteps));
+  }
+}
+
 RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   RunResult r;
   const Scene& s = sim.file.scene;
   Discretisation& d = *sim.discretisation;
   Integrator& integ = *sim.integrator;
   const bool write = !options.out_dir.empty();
+  check_step_budget(sim);
   if (write) {
     try {
       std::filesystem::create_directories(options.out_dir);

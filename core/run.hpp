@@ -73,6 +73,10 @@ struct RunResult {
   int exit_status = 0;  ///< CONTRACT.md: 0, 1 (interrupted/other), 3 (numerical failure)
 };
 
+/// Throws InputError at `end_time` when a fixed-step run would need more than 1e9 steps at
+/// its initial stable step (run_simulation and `fctlab check` call it).
+void check_step_budget(Simulation& sim);
+
 /// Runs the simulation to its end time. Never throws for numerical failure or interruption:
 /// those end the run with the files written so far and a summary that says how it ended.
 RunResult run_simulation(Simulation& sim, const RunOptions& options);

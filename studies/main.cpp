@@ -114,6 +114,7 @@ int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
     sim.discretisation->initial_state(y0);
     sim.integrator->init(*sim.discretisation, 0.0, y0);
   }
+  check_step_budget(sim);  // as run_simulation does
   std::printf("# %s: valid scene; resolved (every default filled in):\n", scene.c_str());
   std::printf("%s", sim.file.resolved_yaml().c_str());
   std::printf("\n# components this scene builds:\n");

@@ -165,6 +165,19 @@ TEST(Cli, LostOutputAndEmptyOutFolderAreErrors) {
   EXPECT_NE(r.err.find("--out: empty path"), std::string::npos) << r.err;
 }
 
+// An end time beyond the step budget at the initial stable step ran until the crawl test
+// called it a step size collapse (status 3); it is an out-of-range input (the contract audit).
+TEST(Cli, EndTimeBeyondTheStepBudgetIsBadInput) {
+  const auto f = write_file("too_long.yaml", kSmall);
+  for (const std::string cmd : {"check", "run"}) {
+    const std::string out = cmd == "run" ? " --out '" + scratch("too_long").string() + "'" : "";
+    const Result r = fctlab(cmd + " '" + f.string() + "' --set end_time=1e4 --set "
+                            "'output.times=[1e4]'" + out);
+    EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
+    EXPECT_NE(r.err.find("end_time: end time 1e+04 s needs about"), std::string::npos) << r.err;
+  }
+}
+
 TEST(Cli, UnusedMethodBlockIsAWarningNotAnError) {
   const auto f = write_file("extra.yaml", kSmall + "  # \n");
   const Result r = fctlab("check '" + f.string() + "' --set method.sph.h_over_dx=1.5");

@@ -795,7 +795,11 @@ class TinyStep final : public Discretisation {
   FieldRange kick_range() const override { return d_->kick_range(); }
   void initial_state(std::span<double> y) const override { d_->initial_state(y); }
   void rhs(double t, std::span<const double> y, std::span<double> dydt) override { d_->rhs(t, y, dydt); }
-  double max_stable_dt(std::span<const double> y) const override { return 1e-6 * d_->max_stable_dt(y); }
+  /// The first estimate (run_simulation's step-budget test before the run) is the solver's;
+  /// every later one a millionth of it: the step collapses once the run is under way.
+  double max_stable_dt(std::span<const double> y) const override {
+    return (estimates_++ == 0 ? 1.0 : 1e-6) * d_->max_stable_dt(y);
+  }
   void post_step(double t, double dt, std::span<const double> y_old, std::span<double> y_new) override {
     d_->post_step(t, dt, y_old, y_new);
   }
@@ -807,6 +811,7 @@ class TinyStep final : public Discretisation {
 
  private:
   std::unique_ptr<Discretisation> d_;
+  mutable int estimates_ = 0;
 };
 
 TEST(RunLoop, StepSizeCollapseEndsTheRun) {
