@@ -134,6 +134,10 @@ std::string misspelling_hint(const YAML::Node& block, const std::string& key) {
 
 }  // namespace
 
+std::string Params::missing_hint(const std::string& key) const {
+  return absent_hint_.empty() ? misspelling_hint(in_, key) : absent_hint_;
+}
+
 std::string Params::key_path(const std::string& key) const {
   if (key.empty()) return path_;
   return path_.empty() ? key : path_ + "." + key;
@@ -218,8 +222,7 @@ T Params::require(const std::string& key, const std::string& doc) {
   record(key, "", doc);
   YAML::Node n = lookup(key);
   if (!n.IsDefined()) {
-    fail(key, fmt::format("missing required key ({}: {}){}", type_name<T>(), doc,
-                          absent_hint_.empty() ? misspelling_hint(in_, key) : absent_hint_));
+    fail(key, fmt::format("missing required key ({}: {}){}", type_name<T>(), doc, missing_hint(key)));
   }
   T v = convert<T>(*this, key, n);
   if constexpr (std::is_same_v<T, double>) {
@@ -304,7 +307,7 @@ Params Params::child(const std::string& key, const std::string& doc) {
     fail(key, fmt::format("expected a mapping of keys, got {}", describe(n)));
   }
   Params c(n.IsDefined() ? n : YAML::Node(YAML::NodeType::Undefined), key_path(key), ctx_);
-  if (!n.IsDefined()) c.absent_hint_ = absent_hint_.empty() ? misspelling_hint(in_, key) : absent_hint_;
+  if (!n.IsDefined()) c.absent_hint_ = missing_hint(key);  // for its own missing keys
   out_[key] = YAML::Node(YAML::NodeType::Map);
   c.out_.reset(out_[key]);
   children_->push_back(c);
@@ -316,10 +319,7 @@ std::vector<Params> Params::list(const std::string& key, const std::string& doc,
   YAML::Node n = lookup(key);
   std::vector<Params> items;
   if (!n.IsDefined() || n.IsNull()) {
-    if (required) {
-      fail(key, fmt::format("missing required list ({}){}", doc,
-                            absent_hint_.empty() ? misspelling_hint(in_, key) : absent_hint_));
-    }
+    if (required) fail(key, fmt::format("missing required list ({}){}", doc, missing_hint(key)));
     return items;
   }
   if (!n.IsSequence()) fail(key, fmt::format("expected a list, got {}", describe(n)));
@@ -389,14 +389,6 @@ bool looks_binary(const std::string& text) {
   return false;
 }
 
-/// YAML allows each key once per mapping, but yaml-cpp keeps both entries of a repeated key
-/// and looks up the first: a scene saying `density: 2700, density: 27000` ran with 2700 and
-/// no word. Refused here, with the line of the repeat.
-///
-/// The same walk bounds what aliases can do: an alias to a block that contains it (`a: &a
-/// {b: *a}`) made this recursion run until the stack overflowed (a segmentation fault), and
-/// nested aliases (`a1: &a1 [*a0, *a0, ...]`, ten levels) expand exponentially: both are
-/// refused with a message (found by the contract audit of 2026-12-17).
 /// Parser events of one document: whether it holds anything but a null, and the line where.
 struct DocumentProbe : YAML::EventHandler {
   bool content = false;
@@ -425,6 +417,14 @@ struct DocumentProbe : YAML::EventHandler {
   void OnMapEnd() override {}
 };
 
+/// YAML allows each key once per mapping, but yaml-cpp keeps both entries of a repeated key
+/// and looks up the first: a scene saying `density: 2700, density: 27000` ran with 2700 and
+/// no word. Refused here, with the line of the repeat.
+///
+/// The same walk bounds what aliases can do: an alias to a block that contains it (`a: &a
+/// {b: *a}`) made this recursion run until the stack overflowed (a segmentation fault), and
+/// nested aliases (`a1: &a1 [*a0, *a0, ...]`, ten levels) expand exponentially: both are
+/// refused with a message (found by the contract audit of 2026-12-17).
 struct KeyWalk {
   const std::string& file;
   std::vector<YAML::Node> ancestors;  ///< the blocks that contain the one being walked

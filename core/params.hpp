@@ -112,6 +112,8 @@ class Params {
   std::string absent_hint_;
 
   YAML::Node lookup(const std::string& key) const;
+  /// The misspelling hint for a missing `key` here (absent_hint_ in a block the file omits).
+  std::string missing_hint(const std::string& key) const;
   void record(const std::string& key, const std::string& fallback, const std::string& doc);
 };
 

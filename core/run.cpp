@@ -71,10 +71,10 @@ struct ExactTracker {
   }
 };
 
-/// Per-step checks (always on, O(N)): finite state, interruption; and the progress line.
-/// The most steps a run may take (RunObserver's crawl test, run_simulation's end-time test).
+/// The most steps a run may take (RunObserver's crawl test, check_step_budget).
 constexpr double kMaxSteps = 1e9;
 
+/// Per-step checks (always on, O(N)): finite state, interruption; and the progress line.
 class RunObserver final : public StepObserver {
  public:
   RunObserver(const Discretisation& d, ExactTracker& exact, double e0, double t_end,

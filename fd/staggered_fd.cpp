@@ -35,7 +35,7 @@ void warn_fct_stability(const Scene& scene, Params& method, const limiters::FctO
       "{}: FCT diffusion eta1 = {:.4g} on the FD leapfrog at Courant number {:.4g} exceeds the "
       "stability bound (1 - 2 cfl^2)/2 = {:.4g} of the grid-scale mode: expect the run to blow "
       "up where the limiter removes the antidiffusion{}",
-      method.key_path("fct"), eta1, lambda, bound,
+      method.where("fct"), eta1, lambda, bound,
       o.coefficients == limiters::FctCoefficients::constant && eta1 < 0.5
           ? fmt::format(" (this eta1 needs cfl <= {:.3f})", std::sqrt(0.5 * (1.0 - 2.0 * eta1)))
           : std::string(" (boris_book coefficients need cfl <= 0.5, lcpfct's less)")));
