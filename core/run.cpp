@@ -334,7 +334,7 @@ Simulation build_simulation(SceneFile file) {
   return sim;
 }
 
-void check_step_budget(Simulation& sim) {
+void check_step_budget(Simulation& sim, std::span<const double> y0) {
   // A scene whose end time needs more than the step budget at the initial stable step ran
   // until the crawl test stopped it as a "step size collapse" (status 3; end_time 1e3 s on
   // a 0.1 m bar, the contract audit of 2026-12-17): an out-of-range input, refused before
@@ -342,8 +342,6 @@ void check_step_budget(Simulation& sim) {
   // adaptive ones choose their own.)
   const Scene& s = sim.file.scene;
   const Discretisation& d = *sim.discretisation;
-  std::vector<double> y0(d.size());
-  d.initial_state(y0);
   const double dt0 = s.method.integrator.cfl * d.max_stable_dt_nonstiff(y0);  // s
   const double steps = s.end_time / dt0;
   if (!sim.integrator->properties().adaptive && std::isfinite(steps) && steps > kMaxSteps) {
@@ -362,7 +360,9 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   Discretisation& d = *sim.discretisation;
   Integrator& integ = *sim.integrator;
   const bool write = !options.out_dir.empty();
-  check_step_budget(sim);
+  std::vector<double> y0(d.size());
+  d.initial_state(y0);
+  check_step_budget(sim, y0);
   if (write) {
     try {
       std::filesystem::create_directories(options.out_dir);
@@ -381,8 +381,6 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   std::vector<std::string> body_names;
   for (const auto& b : s.bodies) body_names.push_back(b.name);
 
-  std::vector<double> y0(d.size());
-  d.initial_state(y0);
   r.initial = d.totals(y0);
   // With timers the integrator sees the discretisation through the timing decorator (the
   // same calls, the same numbers).

@@ -74,8 +74,8 @@ struct RunResult {
 };
 
 /// Throws InputError at `end_time` when a fixed-step run would need more than 1e9 steps at
-/// its initial stable step (run_simulation and `fctlab check` call it).
-void check_step_budget(Simulation& sim);
+/// the stable step of its initial state y0 (run_simulation and `fctlab check` call it).
+void check_step_budget(Simulation& sim, std::span<const double> y0);
 
 /// Runs the simulation to its end time. Never throws for numerical failure or interruption:
 /// those end the run with the files written so far and a summary that says how it ended.

@@ -32,9 +32,7 @@ void register_fd() {
 
   // Checks of these blocks when the scene's method does not use them (core/scene.hpp).
   method_block_checks().add("fd", "staggered FD options (none yet)",
-                            [](const Scene&, Params& method) {
-                              method.child("fd", "options of the staggered-grid FD solver");
-                            });
+                            [](const Scene&, Params& method) { fd::StaggeredFd::read_block(method); });
   method_block_checks().add("fv", "FV options", [](const Scene& scene, Params& method) {
     fd::GodunovFv::read_block(method, scene.method.stabilisation.fct);
   });

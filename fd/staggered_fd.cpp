@@ -43,10 +43,14 @@ void warn_fct_stability(const Scene& scene, Params& method, const limiters::FctO
 
 }  // namespace
 
+void StaggeredFd::read_block(Params& method) {
+  method.child("fd", "options of the staggered-grid FD solver (none yet)");
+}
+
 StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   // method.fd: this solver has no options of its own yet; claiming a given block makes any key
   // in it an "unknown key" error instead of an "ignored block" warning.
-  if (method.has("fd")) method.child("fd", "options of the staggered-grid FD solver (none yet)");
+  if (method.has("fd")) read_block(method);
   if (scene.method.stabilisation.viscosity) viscosity_ = VnrViscosity::read(method);
   if (scene.method.stabilisation.fct) {
     fct_.emplace(Fct{limiters::read_fct_options(method), {}});

@@ -89,6 +89,9 @@ class StaggeredFd final : public Discretisation {
   void tolerance_scales(std::span<const double> y0, std::span<double> scales) const override;
   void post_step(double t_new, double dt, std::span<const double> y_old,
                  std::span<double> y_new) override;
+  /// Reads method.fd (no keys yet): the constructor's reader, and the check of an fd block
+  /// that a scene of another method carries.
+  static void read_block(Params& method);
   bool needs_post_step() const override { return fct_.has_value() || !contact_.empty(); }
   /// FCT under an explicit Runge-Kutta method: the grid-scale Courant bound (see the .cpp).
   std::vector<std::string> integrator_warnings(const Integrator& integ, double cfl) const override;

@@ -80,8 +80,9 @@ int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std:
   }
   if (out.empty()) out = "out/" + sim.file.scene.name;
   RunResult r = run_simulation(sim, RunOptions{out, quiet, progress_every, timers});
-  if (!r.exact_dropped.empty() && !quiet) {
-    std::printf("fctlab: warning: %s: %s\n", scene.c_str(), r.warnings.back().c_str());
+  if (!quiet) {  // the run's own warnings, after the scene's printed above
+    for (std::size_t k = sim.file.warnings().size(); k < r.warnings.size(); ++k)
+      std::printf("fctlab: warning: %s: %s\n", scene.c_str(), r.warnings[k].c_str());
   }
   // --plot draws whatever profiles the run wrote, also those of a failed or interrupted run.
   const bool plotted = plot && std::filesystem::exists(std::filesystem::path(out) / "profiles.csv");
@@ -109,12 +110,10 @@ int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
   // The integrator's set-up reads what only it can check (PETSc's options string: an option
   // no PETSc object reads passed `check` and failed `run` with status 2; the contract audit
   // of 2026-12-17). It takes no step.
-  {
-    std::vector<double> y0(sim.discretisation->size());
-    sim.discretisation->initial_state(y0);
-    sim.integrator->init(*sim.discretisation, 0.0, y0);
-  }
-  check_step_budget(sim);  // as run_simulation does
+  std::vector<double> y0(sim.discretisation->size());
+  sim.discretisation->initial_state(y0);
+  sim.integrator->init(*sim.discretisation, 0.0, y0);
+  check_step_budget(sim, y0);  // as run_simulation does
   std::printf("# %s: valid scene; resolved (every default filled in):\n", scene.c_str());
   std::printf("%s", sim.file.resolved_yaml().c_str());
   std::printf("\n# components this scene builds:\n");
