@@ -109,8 +109,7 @@ void FixedStepIntegrator::advance_to(double t_target, StepObserver* observer) {
   while (!reached(t_, t_target)) {
     const double dt = next_fixed_step(cfl_, d_->max_stable_dt(y_), t_, t_target, stats_.steps);
     const double remaining = t_target - t_;
-    std::copy(y_.begin(), y_.end(), y_old_.begin());
-    step(dt);
+    step(dt);  // y_ = y^{n+1}, y_old_ = y^n (no copy for the Runge-Kutta methods)
     const double t_new = (remaining == dt) ? t_target : t_ + dt;
     d_->post_step(t_new, dt, y_old_, y_);
     ++stats_.post_steps;
@@ -139,7 +138,8 @@ class ForwardEuler final : public FixedStepIntegrator {
   void step(double dt) override {
     f_.resize(y_.size());
     eval(t_, y_, f_);
-    for (std::size_t i = 0; i < y_.size(); ++i) y_[i] += dt * f_[i];
+    for (std::size_t i = 0; i < y_.size(); ++i) y_old_[i] = y_[i] + dt * f_[i];
+    y_.swap(y_old_);
   }
 
  private:
@@ -161,6 +161,9 @@ class Leapfrog final : public FixedStepIntegrator {
  protected:
   void step(double dt) override {
     f_.resize(y_.size());
+    // Kick and drift update y in place (the drift reads the kicked velocities), so y^n is
+    // copied for the post-step.
+    std::copy(y_.begin(), y_.end(), y_old_.begin());
     const FieldRange k = d_->kick_range();
     d_->rhs_part(t_, y_, f_, Discretisation::Part::kick);
     for (std::size_t i = k.offset; i < k.offset + k.size; ++i) y_[i] += dt * f_[i];  // kick
@@ -190,15 +193,16 @@ class Ssprk2 final : public FixedStepIntegrator {
   void step(double dt) override {
     const std::size_t n = y_.size();
     f_.resize(n);
-    y1_.resize(n);
+    std::vector<double>& y1 = y_old_;  // the stage; y^n after the swap
     eval(t_, y_, f_);
-    for (std::size_t i = 0; i < n; ++i) y1_[i] = y_[i] + dt * f_[i];
-    eval(t_ + dt, y1_, f_);
-    for (std::size_t i = 0; i < n; ++i) y_[i] = 0.5 * (y_[i] + y1_[i] + dt * f_[i]);
+    for (std::size_t i = 0; i < n; ++i) y1[i] = y_[i] + dt * f_[i];
+    eval(t_ + dt, y1, f_);
+    for (std::size_t i = 0; i < n; ++i) y1[i] = 0.5 * (y_[i] + y1[i] + dt * f_[i]);
+    y_.swap(y1);
   }
 
  private:
-  std::vector<double> f_, y1_;
+  std::vector<double> f_;
 };
 
 /// SSPRK3 (Shu & Osher 1988, eq. 2.18):
@@ -216,17 +220,18 @@ class Ssprk3 final : public FixedStepIntegrator {
   void step(double dt) override {
     const std::size_t n = y_.size();
     f_.resize(n);
-    y1_.resize(n);
+    std::vector<double>& y1 = y_old_;  // the stages y1, y2, then y^{n+1}; y^n after the swap
     eval(t_, y_, f_);
-    for (std::size_t i = 0; i < n; ++i) y1_[i] = y_[i] + dt * f_[i];
-    eval(t_ + dt, y1_, f_);
-    for (std::size_t i = 0; i < n; ++i) y1_[i] = 0.75 * y_[i] + 0.25 * (y1_[i] + dt * f_[i]);
-    eval(t_ + 0.5 * dt, y1_, f_);
-    for (std::size_t i = 0; i < n; ++i) y_[i] = (y_[i] + 2.0 * (y1_[i] + dt * f_[i])) / 3.0;
+    for (std::size_t i = 0; i < n; ++i) y1[i] = y_[i] + dt * f_[i];
+    eval(t_ + dt, y1, f_);
+    for (std::size_t i = 0; i < n; ++i) y1[i] = 0.75 * y_[i] + 0.25 * (y1[i] + dt * f_[i]);
+    eval(t_ + 0.5 * dt, y1, f_);
+    for (std::size_t i = 0; i < n; ++i) y1[i] = (y_[i] + 2.0 * (y1[i] + dt * f_[i])) / 3.0;
+    y_.swap(y1);
   }
 
  private:
-  std::vector<double> f_, y1_;
+  std::vector<double> f_;
 };
 
 template <class T>

@@ -85,7 +85,11 @@ class FixedStepIntegrator : public Integrator {
   IntegratorStats stats() const override { return stats_; }
 
  protected:
-  /// Advance y_ from t_ by dt (without the post-step hook, which advance_to calls).
+  /// Advance y_ from t_ by dt (without the post-step hook, which advance_to calls). On
+  /// return y_ holds y^{n+1} and y_old_ y^n, which the post-step reads: the Runge-Kutta
+  /// methods build y^{n+1} in y_old_ (their stage buffer) and swap the two vectors, so no
+  /// step copies the state unless it updates y_ in place (the leapfrog). The swap exchanges
+  /// buffers: state() is valid until the next advance_to.
   virtual void step(double dt) = 0;
   /// dydt = f(t, y) and count it.
   void eval(double t, std::span<const double> y, std::span<double> dydt);

@@ -6,6 +6,7 @@
 // option strings, the IMEX/MRI split, adaptive steps and the error paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -41,9 +42,15 @@ class Oscillator final : public Discretisation {
     dydt[1] = -w_ * w_ * y[0];
   }
   double max_stable_dt(std::span<const double>) const override { return 1.0 / w_; }
-  void post_step(double t_new, double, std::span<const double>, std::span<double>) override {
+  void post_step(double t_new, double, std::span<const double> y_old,
+                 std::span<double> y_new) override {
     ++post_steps;
     last_post_t = t_new;
+    // y_old must be the state the step started from: the previous post-step's output
+    // (bitwise), or the initial state.
+    if (!std::equal(y_old.begin(), y_old.end(), previous.begin())) ++wrong_y_old;
+    if (damp) y_new[1] *= 1.0 - 1e-3;  // a correction the next step must start from
+    previous.assign(y_new.begin(), y_new.end());
   }
   std::vector<ProfilePoint> profile(std::span<const double>) const override { return {}; }
   Totals totals(std::span<const double>) const override { return {}; }
@@ -51,6 +58,9 @@ class Oscillator final : public Discretisation {
 
   long post_steps = 0;
   double last_post_t = 0;
+  bool damp = false;
+  long wrong_y_old = 0;
+  std::vector<double> previous = {1.0, 0.0};  // the initial state
 
  private:
   double w_;
@@ -176,6 +186,25 @@ TEST_P(EveryIntegrator, ObservedOrderMatchesNominalOnASmoothPulse) {
       halvings(1.0, 13), error_floor(GetParam()));
   EXPECT_NEAR(o.p, props.order, 0.3) << GetParam() << ": errors " << o.e1 << ", " << o.e2
                                      << " at cfl " << o.cfl << ", " << o.cfl / 2;
+}
+
+// The post-step reads y^n as the state the step started from, corrections included: the
+// built-in Runge-Kutta methods hand over their stage buffer instead of copying y^n, the
+// fixed-step ARKODE adapters the other of their two output vectors (a stale buffer here
+// would give FCT the wrong low-order bounds).
+TEST_P(EveryIntegrator, PostStepSeesTheCorrectedStateTheStepStartedFrom) {
+  Oscillator osc(1.0);
+  osc.damp = true;
+  auto integ = make_integrator(GetParam(), 0.37);
+  if (!integ->properties().post_step_hook) GTEST_SKIP() << "no post-step hook";
+  std::vector<double> y0(2);
+  osc.initial_state(y0);
+  integ->init(osc, 0.0, y0);
+  integ->advance_to(1.0, nullptr);
+  integ->advance_to(2.5, nullptr);
+  EXPECT_GE(osc.post_steps, 7);
+  EXPECT_EQ(osc.wrong_y_old, 0) << "of " << osc.post_steps << " post-steps";
+  EXPECT_TRUE(std::equal(osc.previous.begin(), osc.previous.end(), integ->state().begin()));
 }
 
 TEST_P(EveryIntegrator, LandsExactlyOnTheTargetAndCallsThePostStepHook) {
