@@ -1,8 +1,9 @@
 // The benchmark study (studies/bench/run_bench_study.py, issue 6) end to end, in its --quick
-// form (one repetition of 0.05 s per benchmark, two alternating rounds per ratio pair): it
-// runs fctlab_bench, writes RESULTS.md with every table the issue asks for and the JSON of the
-// run with the machine and the alternating rounds, regenerates the same tables from that
-// JSON, and refuses a JSON file that does not exist. Nothing here asserts a timing.
+// form (one repetition of 0.05 s per benchmark, two alternating rounds per ratio pair, the
+// interleaved ARKODE pair once): it runs fctlab_bench, writes RESULTS.md with every table the
+// issue asks for and the JSON of the run with the machine and the alternating rounds,
+// regenerates the same tables from that JSON, and refuses a JSON file that does not exist.
+// Nothing here asserts a timing.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -62,7 +63,8 @@ TEST(BenchStudy, QuickRunWritesEveryTableAndTheJsonRegeneratesThem) {
         "## Cost per point per step", "## Memory per point", "## Targets of issue 6",
         "| FctStep within 2x", "| FctStepWidened within 2x", "| FctStepZalesak within 2x",
         "| ZalesakStep within 2x", "| FctStep | 24 | 1e+07 |", "| SPH rhs within 3x",
-        "in alternating rounds", "(the target's N)", "## How to rerun"}) {
+        "in alternating rounds", "interleaved (quartiles", "(the target's N)",
+        "## How to rerun"}) {
     EXPECT_NE(results.find(part), std::string::npos) << part;
   }
   EXPECT_GT(fs::file_size(out / "figures" / "scaling.png"), 10000u);
@@ -80,6 +82,17 @@ TEST(BenchStudy, QuickRunWritesEveryTableAndTheJsonRegeneratesThem) {
       EXPECT_EQ(doc["paired"][pair][n][a].size(), 2u) << pair << " " << n;
       EXPECT_EQ(doc["paired"][pair][n][b].size(), 2u) << pair << " " << n;
     }
+  }
+
+  // The ARKODE pair interleaved in one process: every N, 40 block pairs, quartiles in order.
+  ASSERT_TRUE(doc.contains("interleaved"));
+  ASSERT_EQ(doc["interleaved"].size(), 4u);
+  for (const auto& b : doc["interleaved"]) {
+    EXPECT_EQ(b["pairs"].get<double>(), 40.0) << b["name"];
+    EXPECT_GT(b["builtin_ns_per_point"].get<double>(), 0.0) << b["name"];
+    EXPECT_GT(b["sundials_ns_per_point"].get<double>(), 0.0) << b["name"];
+    EXPECT_LE(b["ratio_q25"].get<double>(), b["ratio_median"].get<double>()) << b["name"];
+    EXPECT_LE(b["ratio_median"].get<double>(), b["ratio_q75"].get<double>()) << b["name"];
   }
 
   // The same tables from the saved run, naming the machine that ran it.

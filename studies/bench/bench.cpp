@@ -21,6 +21,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
@@ -290,6 +292,70 @@ void BM_StepSundialsSsprk3EagerCopies(benchmark::State& s) {
 BENCHMARK(BM_StepBuiltinSsprk3)->Apply(sizes);
 BENCHMARK(BM_StepSundialsSsprk3)->Apply(sizes);
 BENCHMARK(BM_StepSundialsSsprk3EagerCopies)->Apply(sizes);
+
+/// The ARKODE target's ratio measured within one process, in interleaved blocks: the built-in
+/// and the ARKODE ssprk3 step of the same bar, each in its own Simulation, alternate in blocks
+/// of about 25 ms (the first of each pair alternating; one untimed step opens each block, so
+/// that every timed step runs on its own working set, as in BM_StepBuiltinSsprk3 and
+/// BM_StepSundialsSsprk3). Adjacent blocks see the same phase of a shared machine, whose speed
+/// drifts over seconds (up to 2x on the Zen 1 of 2026-12-17), so the ratio of a pair of blocks
+/// is far steadier than the ratio of two benchmarks run one after the other. Counters: the
+/// medians of the two steps (ns per point), and the median and quartiles over the pairs of
+/// ARKODE / built-in. Items = cells of the built-in's steps.
+void BM_StepPairSsprk3(benchmark::State& state) {
+  const long n = state.range(0);
+  struct Side {
+    Simulation sim;
+    double dt = 0;
+    std::vector<double> ns;  // ns per point per step, one per block
+  };
+  const auto make = [&](const std::string& integrator) {
+    Side s{bar(n, "fd", {"method.integrator.name=" + integrator}), 0.0, {}};
+    Discretisation& d = *s.sim.discretisation;
+    std::vector<double> y0(d.size());
+    d.initial_state(y0);
+    s.sim.integrator->init(d, 0.0, y0);
+    s.dt = 0.5 * d.max_stable_dt(y0);
+    s.sim.integrator->advance_to(s.dt, nullptr);
+    return s;
+  };
+  Side sides[2] = {make("ssprk3"), make("ssprk3_sundials")};
+  // Steps per block: about 25 ms at 40 ns per point and step, at least 2.
+  const long steps = std::max(2L, std::lround(25e6 / (40.0 * static_cast<double>(n))));
+  const auto block = [&](Side& s) {
+    Integrator& integ = *s.sim.integrator;
+    integ.advance_to(integ.time() + s.dt, nullptr);  // untimed: brings its data back
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long k = 0; k < steps; ++k) integ.advance_to(integ.time() + s.dt, nullptr);
+    const std::chrono::duration<double, std::nano> el = std::chrono::steady_clock::now() - t0;
+    s.ns.push_back(el.count() / static_cast<double>(steps * n));
+  };
+  long pairs = 0;
+  for (auto _ : state) {
+    const int first = static_cast<int>(pairs % 2);
+    block(sides[first]);
+    block(sides[1 - first]);
+    ++pairs;
+  }
+  std::vector<double> ratio(sides[0].ns.size());
+  for (std::size_t i = 0; i < ratio.size(); ++i) ratio[i] = sides[1].ns[i] / sides[0].ns[i];
+  const auto quantile = [](std::vector<double> v, double q) {  // linear between order stats
+    std::sort(v.begin(), v.end());
+    const double pos = q * static_cast<double>(v.size() - 1);
+    const auto lo = static_cast<std::size_t>(pos);
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  state.SetItemsProcessed(pairs * steps * n);
+  state.counters["pairs"] = static_cast<double>(pairs);
+  state.counters["steps_per_block"] = static_cast<double>(steps);
+  state.counters["builtin_ns_per_point"] = quantile(sides[0].ns, 0.5);
+  state.counters["sundials_ns_per_point"] = quantile(sides[1].ns, 0.5);
+  state.counters["ratio_median"] = quantile(ratio, 0.5);
+  state.counters["ratio_q25"] = quantile(ratio, 0.25);
+  state.counters["ratio_q75"] = quantile(ratio, 0.75);
+}
+BENCHMARK(BM_StepPairSsprk3)->Apply(sizes)->Iterations(40)->Unit(benchmark::kMillisecond);
 
 /// SUNDIALS' packaged serial N_Vector operations against the compiled replacements that the
 /// ERK adapter installs (sundials::use_fast_serial_ops, core/nvector_span.hpp), on the two

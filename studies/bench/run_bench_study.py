@@ -56,6 +56,19 @@ def run(bench, args, out_json):
 PAIRS = {"sph_over_fd": ("BM_FdRhs", "BM_SphRhs"),
          "arkode_over_builtin": ("BM_StepBuiltinSsprk3", "BM_StepSundialsSsprk3")}
 PAIR_SIZES = (1000, 10000, 100000, 1000000)
+# The ARKODE target's pair again, interleaved in one process (bench.cpp, BM_StepPairSsprk3):
+# blocks of steps of the two, adjacent blocks compared; the verdict where a run has it.
+INTERLEAVED = "BM_StepPairSsprk3"
+
+
+def interleaved_by_n(doc):
+    """{N: counters of BM_StepPairSsprk3/N} of a run (empty for runs without it)."""
+    out = {}
+    for b in doc.get("interleaved") or []:
+        m = re.match(rf"{INTERLEAVED}/(\d+)", b.get("run_name", b["name"]))
+        if m:
+            out[int(m.group(1))] = b
+    return out
 
 
 def paired(bench, rounds, min_time):
@@ -172,11 +185,16 @@ def main():
                 doc = json.load(f)
             mem_doc = doc
         else:
-            doc = run(a.bench, ["--benchmark_filter=-BM_Memory",
+            doc = run(a.bench, [f"--benchmark_filter=-BM_Memory|{INTERLEAVED}",
                                 f"--benchmark_repetitions={reps}",
                                 f"--benchmark_min_time={min_time}"],
                       os.path.join(tmp, "bench.json"))
             mem_doc = run(a.bench, ["--benchmark_filter=BM_Memory"], os.path.join(tmp, "mem.json"))
+            # Once, also in --quick: its 40 block pairs per N are its repetitions.
+            inter = run(a.bench, [f"--benchmark_filter={INTERLEAVED}"],
+                        os.path.join(tmp, "interleaved.json"))
+            doc["interleaved"] = [b for b in inter["benchmarks"]
+                                  if b.get("run_type") == "iteration"]
             # The machine is saved with the numbers, so that tables made again from this file
             # (--json) on another machine still name the one that ran them.
             doc["machine"] = machine(doc["context"])
@@ -185,7 +203,8 @@ def main():
             with open(os.path.join(a.out, "bench_last.json"), "w") as f:
                 json.dump({"benchmarks": doc["benchmarks"] + mem_doc["benchmarks"],
                            "context": doc["context"], "machine": doc["machine"],
-                           "paired": doc["paired"]}, f, indent=1)
+                           "paired": doc["paired"], "interleaved": doc["interleaved"]},
+                          f, indent=1)
     runs = collect(doc)
     runs.update(collect(mem_doc))
     mach = doc.get("machine") or machine(doc.get("context", {}))
@@ -364,7 +383,10 @@ def main():
           f"main run in {rounds} alternating rounds per N (each benchmark in its own process, "
           "the first of the pair alternating; the minimum of each), since the "
           "main run's repetitions of two benchmarks can fall in different phases of the "
-          "shared machine.\n")
+          "shared machine. Where the run has it, the ARKODE target is judged on "
+          f"`{INTERLEAVED}` instead: the two steps in one process, in alternating blocks of "
+          "about 25 ms (one untimed step opening each), the ratio of each pair of adjacent "
+          "blocks; its median and quartiles over the pairs.\n")
     w("| target | measured | met |")
     w("|---|---|---|")
     for k in ("BM_FctStep", "BM_FctStepWidened", "BM_FctStepZalesak", "BM_ZalesakStep"):
@@ -396,18 +418,24 @@ def main():
          if pratios else "")
       + f"{min(ratios):.1f}x .. {max(ratios):.1f}x | "
       f"{'yes' if max(judged) <= SPH_OVER_FD else 'no'} |")
+    inter = interleaved_by_n(doc)
     for n in sizes:
         b, s = t("BM_StepBuiltinSsprk3", n), t("BM_StepSundialsSsprk3", n)
         if b and s:
             pb = pair_min("arkode_over_builtin", "BM_StepBuiltinSsprk3", n)
             ps = pair_min("arkode_over_builtin", "BM_StepSundialsSsprk3", n)
-            ratio = ps / pb if pb and ps else s / b
+            iv = inter.get(n)
+            ratio = iv["ratio_median"] if iv else ps / pb if pb and ps else s / b
             mark = " (the target's N)" if n == 100000 else ""
             ok = ("yes" if ratio <= ARKODE_OVER_BUILTIN else "no") if n == 100000 else ""
+            il = (f"{(iv['ratio_median'] - 1) * 100:+.0f} % interleaved (quartiles "
+                  f"{(iv['ratio_q25'] - 1) * 100:+.0f} to {(iv['ratio_q75'] - 1) * 100:+.0f} % over "
+                  f"{iv['pairs']:.0f} block pairs; {iv['sundials_ns_per_point']:.2f} vs "
+                  f"{iv['builtin_ns_per_point']:.2f} ns/point); " if iv else "")
             alt = (f"{(ps / pb - 1) * 100:+.0f} % in alternating rounds ({ps / n:.2f} vs "
                    f"{pb / n:.2f} ns/point); main run " if pb and ps else "")
             w(f"| ARKODE ssprk3 step within 15 % of built-in, N = {n:.0e}{mark} | "
-              f"{alt}{(s / b - 1) * 100:+.0f} % ({s / n:.2f} vs {b / n:.2f} ns/point) | {ok} |")
+              f"{il}{alt}{(s / b - 1) * 100:+.0f} % ({s / n:.2f} vs {b / n:.2f} ns/point) | {ok} |")
     for n in sizes:
         b, e = t("BM_StepBuiltinSsprk3", n), t("BM_StepSundialsSsprk3EagerCopies", n)
         if b and e:
