@@ -456,7 +456,7 @@ def main():
     w("## How to rerun\n")
     w("```sh")
     w("cmake -S . -B build -DCMAKE_BUILD_TYPE=Release && cmake --build build -j 2")
-    w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench   # 5-9 min")
+    w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench   # 4-9 min")
     w("/usr/bin/python3 studies/bench/run_bench_study.py --bench build/fctlab_bench --quick  # smoke")
     w("# tables again from saved runs, with the before/after table (bench_before.json: the")
     w("# committed code cce18e4 before these changes, built and run the same way, on the")
