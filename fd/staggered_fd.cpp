@@ -62,6 +62,44 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   velocity_scale_ = scene.velocity_scale();
   // The code path is chosen once: no per-cell test for a disabled viscosity.
   kick_ = viscosity_ ? &StaggeredFd::kick<true> : &StaggeredFd::kick<false>;
+  build_gather();
+}
+
+void StaggeredFd::build_gather() {
+  const std::size_t nn = grid_.nodes(), nc = grid_.cells();
+  for (std::size_t j = 0; j < nc;) {
+    const std::size_t b = j;
+    const auto offset = static_cast<std::ptrdiff_t>(grid_.left_node[j]) - static_cast<std::ptrdiff_t>(j);
+    while (j < nc && static_cast<std::ptrdiff_t>(grid_.left_node[j]) - static_cast<std::ptrdiff_t>(j) == offset) ++j;
+    cell_runs_.push_back({b, j, offset});
+  }
+  std::vector<std::size_t> lc(nn, kNoCell), rc(nn, kNoCell);
+  for (std::size_t j = 0; j < nc; ++j) {
+    const std::size_t i = grid_.left_node[j];
+    if (rc[i] != kNoCell || lc[i + 1] != kNoCell) return;  // two cells on one side: scatter
+    rc[i] = j;
+    lc[i + 1] = j;
+  }
+  for (std::size_t i = 0; i < nn; ++i) {
+    // The scatter adds the cells' terms in cell order: the gather's (0 - s_l) + s_r is that
+    // order only if the left cell comes first.
+    if (lc[i] != kNoCell && rc[i] != kNoCell && !(lc[i] < rc[i])) return;
+  }
+  for (std::size_t i = 0; i < nn;) {
+    const bool both = lc[i] != kNoCell && rc[i] != kNoCell;
+    if (!both || lc[i] + 1 != rc[i] || rc[i] > i) {
+      edge_nodes_.push_back({i, lc[i], rc[i]});
+      ++i;
+      continue;
+    }
+    const std::size_t offset = i - rc[i], b = i;
+    while (i < nn && lc[i] != kNoCell && rc[i] != kNoCell && lc[i] + 1 == rc[i] &&
+           rc[i] + offset == i) {
+      ++i;
+    }
+    node_runs_.push_back({b, i, static_cast<std::ptrdiff_t>(offset)});
+  }
+  gather_kick_ = true;
 }
 
 /// The leapfrog's bound (warn_fct_stability above) for an explicit Runge-Kutta method with
@@ -130,7 +168,7 @@ void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
   const double* s = y.data() + 2 * nn;
   double* a = dydt.data() + nn;
   const std::uint32_t* left = grid_.left_node.data();
-  std::fill(a, a + nn, 0.0);
+  if (kViscous || !gather_kick_) std::fill(a, a + nn, 0.0);
   // 1. Node forces, Pa: m_i dv_i/dt = sigma_{i+1/2} - sigma_{i-1/2} (rho0 dv/dt = dsigma/dX
   //    lumped); a free end node has one cell only (traction free).
   if constexpr (kViscous) {
@@ -145,6 +183,32 @@ void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
       a[i] += se;
       a[i + 1] -= se;
     }
+  } else if (gather_kick_) {
+    // The same forces per node, without the scatter's chain of stores and reloads of a[i + 1]
+    // through memory (one per cell; it bound this loop): a_i = (0 - sigma_l) + sigma_r, the
+    // scatter's operations in its order (the left cell's term first; a missing cell's term
+    // is left out). Edge nodes get their forces here, unscaled, for the contact's resolve
+    // (it reads the separable pairs' nodes only, which are edge nodes: one cell each); the
+    // runs are scaled by 1/m in the same loop (step 3 below for the edge nodes).
+    for (const EdgeNode& e : edge_nodes_) {
+      double f = 0.0;
+      if (e.left_cell != kNoCell) f -= s[e.left_cell];
+      if (e.right_cell != kNoCell) f += s[e.right_cell];
+      a[e.node] = f;
+    }
+    if (!contact_.empty()) {
+      contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
+                       std::span<const double>(a, nn));
+    }
+    const double* inv_m = grid_.inv_mass.data();
+    for (const NodeRun& r : node_runs_) {
+      const double* sr = s - r.offset;  // sigma of node i's right cell: sr[i]; left: sr[i - 1]
+      for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
+    }
+    for (const EdgeNode& e : edge_nodes_) a[e.node] *= inv_m[e.node];
+    if (!contact_.empty()) contact_.apply(std::span<double>(a, nn));
+    for (const HeldNode& h : grid_.held) a[h.node] = 0.0;  // fixed / velocity ends
+    return;
   } else {
     for (std::size_t j = 0; j < nc; ++j) {
       const std::uint32_t i = left[j];
@@ -169,12 +233,14 @@ void StaggeredFd::drift(std::span<const double> y, std::span<double> dydt) const
   const double* v = y.data() + nn;
   double* dxdt = dydt.data();
   double* dsdt = dydt.data() + 2 * nn;
-  const std::uint32_t* left = grid_.left_node.data();
   const double* m_over_dX = grid_.cell_M_over_dX.data();
-  for (std::size_t i = 0; i < nn; ++i) dxdt[i] = v[i];  // dx/dt = v, m/s
-  for (std::size_t j = 0; j < nc; ++j) {
-    const std::uint32_t i = left[j];
-    dsdt[j] = m_over_dX[j] * (v[i + 1] - v[i]);  // d sigma_j/dt = M (v_{j+1} - v_j) / dX, Pa/s
+  std::copy(v, v + nn, dxdt);  // dx/dt = v, m/s
+  (void)nc;
+  // d sigma_j/dt = M (v_{j+1} - v_j) / dX, Pa/s; cell j's nodes are j + offset and the next
+  // within a run (contiguous: vectorised, where the indexed form was not).
+  for (const NodeRun& r : cell_runs_) {
+    const double* vl = v + r.offset;  // v of cell j's left node: vl[j]
+    for (std::size_t j = r.begin; j < r.end; ++j) dsdt[j] = m_over_dX[j] * (vl[j + 1] - vl[j]);
   }
 }
 

@@ -105,6 +105,8 @@ class StaggeredFd final : public Discretisation {
 
   const StaggeredGrid& grid() const { return grid_; }
   const SeparableContact& contact() const { return contact_; }
+  /// Whether the elastic kick gathers its node forces (build_gather) instead of scattering.
+  bool gathers_kick() const { return gather_kick_; }
   /// Cell j's stress including the artificial viscosity, sigma - q (Pa), of state y.
   double effective_stress(std::span<const double> y, std::size_t j) const;
   /// Gap of separable interface k (between bodies k and k+1) in state y, m.
@@ -128,6 +130,24 @@ class StaggeredFd final : public Discretisation {
   std::vector<double> split_scratch_;  ///< elastic kick for the stiff term (sized once)
   /// The kick kernel, chosen once (with or without viscosity).
   void (StaggeredFd::*kick_)(std::span<const double>, std::span<double>) = nullptr;
+  /// The elastic kick's node forces gathered per node (kick<false>): runs [begin, end) of
+  /// nodes whose cells are i-1-offset (left) and i-offset (right), and the other nodes
+  /// (ends, separable interface nodes) with their cells (kNoCell: none). Empty (the scatter
+  /// form is used) if some node's left cell does not come before its right cell.
+  struct NodeRun {
+    std::size_t begin, end;
+    std::ptrdiff_t offset;
+  };
+  struct EdgeNode {
+    std::size_t node, left_cell, right_cell;
+  };
+  static constexpr std::size_t kNoCell = static_cast<std::size_t>(-1);
+  std::vector<NodeRun> node_runs_;
+  /// The drift's cells in runs [begin, end) whose left node is j + offset (all cells).
+  std::vector<NodeRun> cell_runs_;
+  std::vector<EdgeNode> edge_nodes_;
+  bool gather_kick_ = false;
+  void build_gather();
 
   template <bool kViscous>
   void kick(std::span<const double> y, std::span<double> dydt);

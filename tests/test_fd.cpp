@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
+#include <random>
 #include <span>
 #include <string>
 #include <vector>
@@ -372,6 +374,57 @@ TEST(FdContact, FlyerEndsAtRestAndSeparatesWhenThePulseReturns) {
     EXPECT_LT(std::abs(r.body_momentum(0)), 5e-3 * p0) << stab;
     EXPECT_NEAR(r.fd->gap(0, r.y()), exact.gap(0, 40e-6), 0.02 * exact.gap(0, 40e-6)) << stab;
     EXPECT_NEAR(r.d->totals(r.y()).momentum, p0, 1e-12 * p0) << stab;
+  }
+}
+
+// The elastic kick gathers each node's force from its two cells in one pass; its
+// accelerations must be bitwise those of the scatter over the cells (a_i += sigma_j at the
+// left node, -= at the right node, in cell order, then / m_i), with held ends at 0 and
+// separable pairs in contact moving as one node, on every grid topology: separable and
+// bonded interfaces, a gap, held ends, signed zeros among the stresses.
+TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
+  const std::vector<std::vector<std::string>> cases = {
+      {},
+      {"interfaces=bonded"},
+      {"bodies.0.to=-0.001"},
+      {"boundaries.left=fixed", "boundaries.right={velocity: 3}"},
+      {"interfaces=bonded", "boundaries.left=fixed", "bodies.1.material=steel"},
+  };
+  for (const auto& sets : cases) {
+    FdRun r(sets);
+    ASSERT_TRUE(r.fd->gathers_kick());
+    const fd::StaggeredGrid& g = r.fd->grid();
+    const std::size_t nn = g.nodes(), nc = g.cells();
+    std::vector<double> y = r.y0;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1e9, 1e9);
+    for (std::size_t j = 0; j < nc; ++j) {
+      const double v = u(rng);
+      y[2 * nn + j] = j % 7 == 0 ? 0.0 : j % 11 == 0 ? -0.0 : v;  // Pa
+    }
+    std::vector<double> dydt(y.size(), std::numeric_limits<double>::quiet_NaN());
+    r.d->rhs(0.0, y, dydt);
+    // The reference: scatter, the contact rule on the assembled forces, then 1 / m.
+    std::vector<double> f(nn, 0.0);
+    for (std::size_t j = 0; j < nc; ++j) {
+      f[g.left_node[j]] += y[2 * nn + j];
+      f[g.left_node[j] + 1] -= y[2 * nn + j];
+    }
+    std::vector<double> a(nn);
+    for (std::size_t i = 0; i < nn; ++i) a[i] = f[i] * g.inv_mass[i];
+    for (std::size_t k = 0; k < r.fd->contact().size(); ++k) {
+      if (r.fd->contact().status(k) != 1) continue;
+      const fd::ContactPair& p = r.fd->contact().pair(k);
+      a[p.left_node] = a[p.right_node] =
+          (f[p.left_node] + f[p.right_node]) / (p.left_mass + p.right_mass);
+    }
+    for (const fd::HeldNode& h : g.held) a[h.node] = 0.0;
+    long differ = 0;
+    for (std::size_t i = 0; i < nn; ++i) {
+      const double got = dydt[nn + i];
+      if (std::memcmp(&got, &a[i], sizeof(double)) != 0) ++differ;
+    }
+    EXPECT_EQ(differ, 0) << "of " << nn << " nodes, sets: " << (sets.empty() ? "" : sets[0]);
   }
 }
 
