@@ -1,6 +1,6 @@
 // The benchmark study (studies/bench/run_bench_study.py, issue 6) end to end, in its --quick
 // form (one repetition of 0.05 s per benchmark, two alternating rounds per ratio pair, the
-// interleaved ARKODE pair once): it runs fctlab_bench, writes RESULTS.md with every table the
+// interleaved ARKODE pair once, not three times): it runs fctlab_bench, writes RESULTS.md with every table the
 // issue asks for and the JSON of the run with the machine and the alternating rounds,
 // regenerates the same tables from that JSON, and refuses a JSON file that does not exist.
 // Nothing here asserts a timing.
@@ -63,7 +63,7 @@ TEST(BenchStudy, QuickRunWritesEveryTableAndTheJsonRegeneratesThem) {
         "## Cost per point per step", "## Memory per point", "## Targets of issue 6",
         "| FctStep within 2x", "| FctStepWidened within 2x", "| FctStepZalesak within 2x",
         "| ZalesakStep within 2x", "| FctStep | 24 | 1e+07 |", "| SPH rhs within 3x",
-        "in alternating rounds", "interleaved (quartiles", "(the target's N)",
+        "in alternating rounds", "% interleaved, median of 1 runs", "(the target's N)",
         "## How to rerun"}) {
     EXPECT_NE(results.find(part), std::string::npos) << part;
   }

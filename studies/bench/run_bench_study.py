@@ -61,13 +61,16 @@ PAIR_SIZES = (1000, 10000, 100000, 1000000)
 INTERLEAVED = "BM_StepPairSsprk3"
 
 
+INTERLEAVED_RUNS = 3  # before the main run, after it, after the alternating rounds
+
+
 def interleaved_by_n(doc):
-    """{N: counters of BM_StepPairSsprk3/N} of a run (empty for runs without it)."""
+    """{N: [counters of BM_StepPairSsprk3/N, one per interleaved run]} (empty without it)."""
     out = {}
     for b in doc.get("interleaved") or []:
         m = re.match(rf"{INTERLEAVED}/(\d+)", b.get("run_name", b["name"]))
         if m:
-            out[int(m.group(1))] = b
+            out.setdefault(int(m.group(1)), []).append(b)
     return out
 
 
@@ -185,21 +188,32 @@ def main():
                 doc = json.load(f)
             mem_doc = doc
         else:
+            # The interleaved pair at three moments of the study (once in --quick), since
+            # even its ratio moves with the phase of the host between runs minutes apart.
+            interleaved = []
+
+            def interleave(k):
+                inter = run(a.bench, [f"--benchmark_filter={INTERLEAVED}"],
+                            os.path.join(tmp, f"interleaved{k}.json"))
+                interleaved.extend(b for b in inter["benchmarks"]
+                                   if b.get("run_type") == "iteration")
+
+            interleave(0)
             doc = run(a.bench, [f"--benchmark_filter=-BM_Memory|{INTERLEAVED}",
                                 f"--benchmark_repetitions={reps}",
                                 f"--benchmark_min_time={min_time}"],
                       os.path.join(tmp, "bench.json"))
             mem_doc = run(a.bench, ["--benchmark_filter=BM_Memory"], os.path.join(tmp, "mem.json"))
-            # Once, also in --quick: its 40 block pairs per N are its repetitions.
-            inter = run(a.bench, [f"--benchmark_filter={INTERLEAVED}"],
-                        os.path.join(tmp, "interleaved.json"))
-            doc["interleaved"] = [b for b in inter["benchmarks"]
-                                  if b.get("run_type") == "iteration"]
+            if not a.quick:
+                interleave(1)
+            doc["interleaved"] = interleaved
             # The machine is saved with the numbers, so that tables made again from this file
             # (--json) on another machine still name the one that ran them.
             doc["machine"] = machine(doc["context"])
             rounds = 2 if a.quick else a.pair_rounds
             doc["paired"] = paired(a.bench, rounds, 0.05 if a.quick else 0.1) if rounds else {}
+            if not a.quick:
+                interleave(2)
             with open(os.path.join(a.out, "bench_last.json"), "w") as f:
                 json.dump({"benchmarks": doc["benchmarks"] + mem_doc["benchmarks"],
                            "context": doc["context"], "machine": doc["machine"],
@@ -386,7 +400,9 @@ def main():
           "shared machine. Where the run has it, the ARKODE target is judged on "
           f"`{INTERLEAVED}` instead: the two steps in one process, in alternating blocks of "
           "about 25 ms (one untimed step opening each), the ratio of each pair of adjacent "
-          "blocks; its median and quartiles over the pairs.\n")
+          "blocks, its median and quartiles over the pairs; run up to "
+          f"{INTERLEAVED_RUNS} times (before the main run, after it, after the alternating "
+          "rounds), judged on the median of the runs' medians.\n")
     w("| target | measured | met |")
     w("|---|---|---|")
     for k in ("BM_FctStep", "BM_FctStepWidened", "BM_FctStepZalesak", "BM_ZalesakStep"):
@@ -424,14 +440,21 @@ def main():
         if b and s:
             pb = pair_min("arkode_over_builtin", "BM_StepBuiltinSsprk3", n)
             ps = pair_min("arkode_over_builtin", "BM_StepSundialsSsprk3", n)
-            iv = inter.get(n)
-            ratio = iv["ratio_median"] if iv else ps / pb if pb and ps else s / b
+            ivs = inter.get(n, [])
+            med = statistics.median(x["ratio_median"] for x in ivs) if ivs else None
+            ratio = med if ivs else ps / pb if pb and ps else s / b
             mark = " (the target's N)" if n == 100000 else ""
             ok = ("yes" if ratio <= ARKODE_OVER_BUILTIN else "no") if n == 100000 else ""
-            il = (f"{(iv['ratio_median'] - 1) * 100:+.0f} % interleaved (quartiles "
-                  f"{(iv['ratio_q25'] - 1) * 100:+.0f} to {(iv['ratio_q75'] - 1) * 100:+.0f} % over "
-                  f"{iv['pairs']:.0f} block pairs; {iv['sundials_ns_per_point']:.2f} vs "
-                  f"{iv['builtin_ns_per_point']:.2f} ns/point); " if iv else "")
+
+            def one(iv):
+                return (f"{(iv['ratio_median'] - 1) * 100:+.0f} % (quartiles "
+                        f"{(iv['ratio_q25'] - 1) * 100:+.0f} to {(iv['ratio_q75'] - 1) * 100:+.0f}; "
+                        f"{iv['sundials_ns_per_point']:.2f} vs {iv['builtin_ns_per_point']:.2f} "
+                        "ns/point)")
+
+            il = (f"{(med - 1) * 100:+.0f} % interleaved, median of {len(ivs)} runs of "
+                  f"{ivs[0]['pairs']:.0f} block pairs: " + ", ".join(one(x) for x in ivs) + "; "
+                  if ivs else "")
             alt = (f"{(ps / pb - 1) * 100:+.0f} % in alternating rounds ({ps / n:.2f} vs "
                    f"{pb / n:.2f} ns/point); main run " if pb and ps else "")
             w(f"| ARKODE ssprk3 step within 15 % of built-in, N = {n:.0e}{mark} | "
