@@ -67,6 +67,7 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
 
 void StaggeredFd::build_gather() {
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
+  if (viscosity_) cell_stress_.assign(nc, 0.0);  // sized once: no allocation in the time loop
   for (std::size_t j = 0; j < nc;) {
     const std::size_t b = j;
     const auto offset = static_cast<std::ptrdiff_t>(grid_.left_node[j]) - static_cast<std::ptrdiff_t>(j);
@@ -167,63 +168,64 @@ void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
   const double* v = y.data() + nn;
   const double* s = y.data() + 2 * nn;
   double* a = dydt.data() + nn;
-  const std::uint32_t* left = grid_.left_node.data();
-  if (kViscous || !gather_kick_) std::fill(a, a + nn, 0.0);
-  // 1. Node forces, Pa: m_i dv_i/dt = sigma_{i+1/2} - sigma_{i-1/2} (rho0 dv/dt = dsigma/dX
-  //    lumped); a free end node has one cell only (traction free).
+  const double* inv_m = grid_.inv_mass.data();
+  // 1. The stress each cell transmits, Pa: sigma, or with the artificial viscosity sigma - q
+  //    (into a per-cell scratch, over the contiguous cell runs).
+  const double* sig = s;
   if constexpr (kViscous) {
     const VnrViscosity visc = *viscosity_;
     const double* rho0 = grid_.cell_rho0.data();
     const double* dX = grid_.cell_dX.data();
     const double* c = grid_.cell_c.data();
+    double* se = cell_stress_.data();
+    for (const NodeRun& r : cell_runs_) {
+      const double* xl = x + r.offset;  // x and v of cell j's left node: xl[j], vl[j]
+      const double* vl = v + r.offset;
+      for (std::size_t j = r.begin; j < r.end; ++j) {
+        const double rho = rho0[j] * dX[j] / (xl[j + 1] - xl[j]);  // current density, kg/m^3
+        se[j] = s[j] - visc.q(rho, c[j], vl[j + 1] - vl[j]);       // sigma - q, Pa
+      }
+    }
+    sig = se;
+  }
+  // 2. Node forces, Pa: m_i dv_i/dt = sigma_{i+1/2} - sigma_{i-1/2} (rho0 dv/dt = dsigma/dX
+  //    lumped); a free end node has one cell only (traction free).
+  if (!gather_kick_) {
+    // Scatter (a grid whose nodes do not have their left cell before their right one).
+    std::fill(a, a + nn, 0.0);
+    const std::uint32_t* left = grid_.left_node.data();
     for (std::size_t j = 0; j < nc; ++j) {
-      const std::uint32_t i = left[j];
-      const double rho = rho0[j] * dX[j] / (x[i + 1] - x[i]);  // current density, kg/m^3
-      const double se = s[j] - visc.q(rho, c[j], v[i + 1] - v[i]);  // sigma - q, Pa
-      a[i] += se;
-      a[i + 1] -= se;
+      a[left[j]] += sig[j];
+      a[left[j] + 1] -= sig[j];
     }
-  } else if (gather_kick_) {
-    // The same forces per node, without the scatter's chain of stores and reloads of a[i + 1]
-    // through memory (one per cell; it bound this loop): a_i = (0 - sigma_l) + sigma_r, the
-    // scatter's operations in its order (the left cell's term first; a missing cell's term
-    // is left out). Edge nodes get their forces here, unscaled, for the contact's resolve
-    // (it reads the separable pairs' nodes only, which are edge nodes: one cell each); the
-    // runs are scaled by 1/m in the same loop (step 3 below for the edge nodes).
-    for (const EdgeNode& e : edge_nodes_) {
-      double f = 0.0;
-      if (e.left_cell != kNoCell) f -= s[e.left_cell];
-      if (e.right_cell != kNoCell) f += s[e.right_cell];
-      a[e.node] = f;
-    }
-    if (!contact_.empty()) {
+    if (!contact_.empty()) {  // 3. contact at separable interfaces (fd/contact.hpp (b))
       contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
                        std::span<const double>(a, nn));
     }
-    const double* inv_m = grid_.inv_mass.data();
+    for (std::size_t i = 0; i < nn; ++i) a[i] *= inv_m[i];  // 4. accelerations, m/s^2
+  } else {
+    // Gathered per node: a_i = (0 - sigma_l) + sigma_r, a scatter's operations in its cell
+    // order (the left cell's term first, a missing cell's term left out), without its chain
+    // of stores and reloads of a[i + 1] through memory (one per cell; it bound the scatter
+    // loop). Edge nodes first, unscaled: the contact's resolve reads their forces (it reads
+    // the separable pairs' nodes only, which are edge nodes: one cell each).
+    for (const EdgeNode& e : edge_nodes_) {
+      double f = 0.0;
+      if (e.left_cell != kNoCell) f -= sig[e.left_cell];
+      if (e.right_cell != kNoCell) f += sig[e.right_cell];
+      a[e.node] = f;
+    }
+    if (!contact_.empty()) {  // 3. contact at separable interfaces (fd/contact.hpp (b))
+      contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
+                       std::span<const double>(a, nn));
+    }
+    // 4. Accelerations, m/s^2: the runs' forces scaled in the same loop.
     for (const NodeRun& r : node_runs_) {
-      const double* sr = s - r.offset;  // sigma of node i's right cell: sr[i]; left: sr[i - 1]
+      const double* sr = sig - r.offset;  // node i's right cell: sr[i]; left cell: sr[i - 1]
       for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
     }
     for (const EdgeNode& e : edge_nodes_) a[e.node] *= inv_m[e.node];
-    if (!contact_.empty()) contact_.apply(std::span<double>(a, nn));
-    for (const HeldNode& h : grid_.held) a[h.node] = 0.0;  // fixed / velocity ends
-    return;
-  } else {
-    for (std::size_t j = 0; j < nc; ++j) {
-      const std::uint32_t i = left[j];
-      a[i] += s[j];
-      a[i + 1] -= s[j];
-    }
   }
-  // 2. Contact at separable interfaces decides from the forces (fd/contact.hpp (b)).
-  if (!contact_.empty()) {
-    contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
-                     std::span<const double>(a, nn));
-  }
-  // 3. Accelerations, m/s^2.
-  const double* inv_m = grid_.inv_mass.data();
-  for (std::size_t i = 0; i < nn; ++i) a[i] *= inv_m[i];
   if (!contact_.empty()) contact_.apply(std::span<double>(a, nn));
   for (const HeldNode& h : grid_.held) a[h.node] = 0.0;  // fixed / velocity ends
 }

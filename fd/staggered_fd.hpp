@@ -105,7 +105,7 @@ class StaggeredFd final : public Discretisation {
 
   const StaggeredGrid& grid() const { return grid_; }
   const SeparableContact& contact() const { return contact_; }
-  /// Whether the elastic kick gathers its node forces (build_gather) instead of scattering.
+  /// Whether the kick gathers its node forces (build_gather) instead of scattering.
   bool gathers_kick() const { return gather_kick_; }
   /// Cell j's stress including the artificial viscosity, sigma - q (Pa), of state y.
   double effective_stress(std::span<const double> y, std::size_t j) const;
@@ -130,7 +130,7 @@ class StaggeredFd final : public Discretisation {
   std::vector<double> split_scratch_;  ///< elastic kick for the stiff term (sized once)
   /// The kick kernel, chosen once (with or without viscosity).
   void (StaggeredFd::*kick_)(std::span<const double>, std::span<double>) = nullptr;
-  /// The elastic kick's node forces gathered per node (kick<false>): runs [begin, end) of
+  /// The kick's node forces gathered per node: runs [begin, end) of
   /// nodes whose cells are i-1-offset (left) and i-offset (right), and the other nodes
   /// (ends, separable interface nodes) with their cells (kNoCell: none). Empty (the scatter
   /// form is used) if some node's left cell does not come before its right cell.
@@ -143,8 +143,10 @@ class StaggeredFd final : public Discretisation {
   };
   static constexpr std::size_t kNoCell = static_cast<std::size_t>(-1);
   std::vector<NodeRun> node_runs_;
-  /// The drift's cells in runs [begin, end) whose left node is j + offset (all cells).
+  /// The cells in runs [begin, end) whose left node is j + offset (all cells): the drift's
+  /// and the viscous kick's loops.
   std::vector<NodeRun> cell_runs_;
+  std::vector<double> cell_stress_;  ///< sigma - q per cell (the viscous kick's scratch), Pa
   std::vector<EdgeNode> edge_nodes_;
   bool gather_kick_ = false;
   void build_gather();

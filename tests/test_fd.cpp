@@ -377,11 +377,11 @@ TEST(FdContact, FlyerEndsAtRestAndSeparatesWhenThePulseReturns) {
   }
 }
 
-// The elastic kick gathers each node's force from its two cells in one pass; its
-// accelerations must be bitwise those of the scatter over the cells (a_i += sigma_j at the
-// left node, -= at the right node, in cell order, then / m_i), with held ends at 0 and
-// separable pairs in contact moving as one node, on every grid topology: separable and
-// bonded interfaces, a gap, held ends, signed zeros among the stresses.
+// The kick gathers each node's force from its two cells in one pass; its accelerations must
+// be bitwise those of the scatter over the cells (a_i += sigma_j - q_j at the left node, -=
+// at the right node, in cell order, then / m_i), with held ends at 0 and separable pairs in
+// contact moving as one node, on every grid topology: separable and bonded interfaces, a
+// gap, held ends, signed zeros among the stresses, with and without the viscosity.
 TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
   const std::vector<std::vector<std::string>> cases = {
       {},
@@ -389,6 +389,8 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
       {"bodies.0.to=-0.001"},
       {"boundaries.left=fixed", "boundaries.right={velocity: 3}"},
       {"interfaces=bonded", "boundaries.left=fixed", "bodies.1.material=steel"},
+      {"method.stabilisation=[viscosity]"},
+      {"method.stabilisation=[viscosity]", "interfaces=bonded", "boundaries.left=fixed"},
   };
   for (const auto& sets : cases) {
     FdRun r(sets);
@@ -397,18 +399,20 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
     const std::size_t nn = g.nodes(), nc = g.cells();
     std::vector<double> y = r.y0;
     std::mt19937 rng(7);
-    std::uniform_real_distribution<double> u(-1e9, 1e9);
+    std::uniform_real_distribution<double> u(-1e9, 1e9), dv(-30.0, 30.0);
     for (std::size_t j = 0; j < nc; ++j) {
       const double v = u(rng);
       y[2 * nn + j] = j % 7 == 0 ? 0.0 : j % 11 == 0 ? -0.0 : v;  // Pa
     }
+    for (std::size_t i = 0; i < nn; ++i) y[nn + i] += dv(rng);  // m/s: cells in compression
     std::vector<double> dydt(y.size(), std::numeric_limits<double>::quiet_NaN());
     r.d->rhs(0.0, y, dydt);
-    // The reference: scatter, the contact rule on the assembled forces, then 1 / m.
+    // The reference: scatter of each cell's sigma - q (effective_stress), the contact rule
+    // on the assembled forces, then 1 / m.
     std::vector<double> f(nn, 0.0);
     for (std::size_t j = 0; j < nc; ++j) {
-      f[g.left_node[j]] += y[2 * nn + j];
-      f[g.left_node[j] + 1] -= y[2 * nn + j];
+      f[g.left_node[j]] += r.fd->effective_stress(y, j);
+      f[g.left_node[j] + 1] -= r.fd->effective_stress(y, j);
     }
     std::vector<double> a(nn);
     for (std::size_t i = 0; i < nn; ++i) a[i] = f[i] * g.inv_mass[i];
@@ -424,7 +428,9 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
       const double got = dydt[nn + i];
       if (std::memcmp(&got, &a[i], sizeof(double)) != 0) ++differ;
     }
-    EXPECT_EQ(differ, 0) << "of " << nn << " nodes, sets: " << (sets.empty() ? "" : sets[0]);
+    std::string all;
+    for (const auto& x : sets) all += x + " ";
+    EXPECT_EQ(differ, 0) << "of " << nn << " nodes, sets: " << all;
   }
 }
 
