@@ -69,9 +69,12 @@ void StaggeredFd::build_gather() {
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
   if (viscosity_) cell_stress_.assign(nc, 0.0);  // sized once: no allocation in the time loop
   for (std::size_t j = 0; j < nc;) {
+    const auto offset_of = [&](std::size_t k) {  // cell k's left node is k + offset
+      return static_cast<std::ptrdiff_t>(grid_.left_node[k]) - static_cast<std::ptrdiff_t>(k);
+    };
     const std::size_t b = j;
-    const auto offset = static_cast<std::ptrdiff_t>(grid_.left_node[j]) - static_cast<std::ptrdiff_t>(j);
-    while (j < nc && static_cast<std::ptrdiff_t>(grid_.left_node[j]) - static_cast<std::ptrdiff_t>(j) == offset) ++j;
+    const std::ptrdiff_t offset = offset_of(j);
+    while (j < nc && offset_of(j) == offset) ++j;
     cell_runs_.push_back({b, j, offset});
   }
   std::vector<std::size_t> lc(nn, kNoCell), rc(nn, kNoCell);
@@ -231,13 +234,12 @@ void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
 }
 
 void StaggeredFd::drift(std::span<const double> y, std::span<double> dydt) const {
-  const std::size_t nn = grid_.nodes(), nc = grid_.cells();
+  const std::size_t nn = grid_.nodes();
   const double* v = y.data() + nn;
   double* dxdt = dydt.data();
   double* dsdt = dydt.data() + 2 * nn;
   const double* m_over_dX = grid_.cell_M_over_dX.data();
   std::copy(v, v + nn, dxdt);  // dx/dt = v, m/s
-  (void)nc;
   // d sigma_j/dt = M (v_{j+1} - v_j) / dX, Pa/s; cell j's nodes are j + offset and the next
   // within a run (contiguous: vectorised, where the indexed form was not).
   for (const NodeRun& r : cell_runs_) {

@@ -130,10 +130,10 @@ class StaggeredFd final : public Discretisation {
   std::vector<double> split_scratch_;  ///< elastic kick for the stiff term (sized once)
   /// The kick kernel, chosen once (with or without viscosity).
   void (StaggeredFd::*kick_)(std::span<const double>, std::span<double>) = nullptr;
-  /// The kick's node forces gathered per node: runs [begin, end) of
-  /// nodes whose cells are i-1-offset (left) and i-offset (right), and the other nodes
-  /// (ends, separable interface nodes) with their cells (kNoCell: none). Empty (the scatter
-  /// form is used) if some node's left cell does not come before its right cell.
+  /// The kick's node forces gathered per node (build_gather): runs [begin, end) of nodes
+  /// whose cells are i-1-offset (left) and i-offset (right), and the other nodes (ends,
+  /// separable interface nodes) with their cells (kNoCell: none). Not built (gather_kick_
+  /// false: the kick scatters) if some node's left cell does not come before its right one.
   struct NodeRun {
     std::size_t begin, end;
     std::ptrdiff_t offset;
