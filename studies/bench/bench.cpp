@@ -261,18 +261,29 @@ void BM_SphRhs(benchmark::State& s) { rhs(s, "sph"); }  // cubic spline, h = 1.2
 BENCHMARK(BM_FdRhs)->Apply(sizes);
 BENCHMARK(BM_SphRhs)->Apply(sizes);
 
-/// Times one step of the bar's simulation at a time (Courant 0.5 of the stable step), after a
-/// warm-up step (workspaces, first touch of the stage vectors); items = cells or particles.
-void time_steps(benchmark::State& state, const std::string& disc, const std::vector<std::string>& sets) {
-  Simulation sim = bar(state.range(0), disc, sets);
-  Discretisation& d = *sim.discretisation;
-  Integrator& integ = *sim.integrator;
+/// The bar's simulation started for stepping: initialised, its step dt (Courant 0.5 of the
+/// stable step, s), and one warm-up step taken (workspaces, first touch of the stage vectors).
+struct Stepping {
+  Simulation sim;
+  double dt = 0;
+};
+Stepping start_stepping(long n, const std::string& disc, const std::vector<std::string>& sets) {
+  Stepping s{bar(n, disc, sets), 0.0};
+  Discretisation& d = *s.sim.discretisation;
   std::vector<double> y0(d.size());
   d.initial_state(y0);
-  integ.init(d, 0.0, y0);
-  const double dt = 0.5 * d.max_stable_dt(y0);
-  integ.advance_to(dt, nullptr);
-  for (auto _ : state) integ.advance_to(integ.time() + dt, nullptr);
+  s.sim.integrator->init(d, 0.0, y0);
+  s.dt = 0.5 * d.max_stable_dt(y0);
+  s.sim.integrator->advance_to(s.dt, nullptr);
+  return s;
+}
+
+/// Times one step of the bar's simulation at a time, after start_stepping's warm-up step;
+/// items = cells or particles.
+void time_steps(benchmark::State& state, const std::string& disc, const std::vector<std::string>& sets) {
+  Stepping s = start_stepping(state.range(0), disc, sets);
+  Integrator& integ = *s.sim.integrator;
+  for (auto _ : state) integ.advance_to(integ.time() + s.dt, nullptr);
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
@@ -305,28 +316,21 @@ BENCHMARK(BM_StepSundialsSsprk3EagerCopies)->Apply(sizes);
 void BM_StepPairSsprk3(benchmark::State& state) {
   const long n = state.range(0);
   struct Side {
-    Simulation sim;
-    double dt = 0;
+    Stepping run;
     std::vector<double> ns;  // ns per point per step, one per block
   };
   const auto make = [&](const std::string& integrator) {
-    Side s{bar(n, "fd", {"method.integrator.name=" + integrator}), 0.0, {}};
-    Discretisation& d = *s.sim.discretisation;
-    std::vector<double> y0(d.size());
-    d.initial_state(y0);
-    s.sim.integrator->init(d, 0.0, y0);
-    s.dt = 0.5 * d.max_stable_dt(y0);
-    s.sim.integrator->advance_to(s.dt, nullptr);
-    return s;
+    return Side{start_stepping(n, "fd", {"method.integrator.name=" + integrator}), {}};
   };
   Side sides[2] = {make("ssprk3"), make("ssprk3_sundials")};
   // Steps per block: about 25 ms at 40 ns per point and step, at least 2.
   const long steps = std::max(2L, std::lround(25e6 / (40.0 * static_cast<double>(n))));
   const auto block = [&](Side& s) {
-    Integrator& integ = *s.sim.integrator;
-    integ.advance_to(integ.time() + s.dt, nullptr);  // untimed: brings its data back
+    Integrator& integ = *s.run.sim.integrator;
+    const double dt = s.run.dt;
+    integ.advance_to(integ.time() + dt, nullptr);  // untimed: brings its data back
     const auto t0 = std::chrono::steady_clock::now();
-    for (long k = 0; k < steps; ++k) integ.advance_to(integ.time() + s.dt, nullptr);
+    for (long k = 0; k < steps; ++k) integ.advance_to(integ.time() + dt, nullptr);
     const std::chrono::duration<double, std::nano> el = std::chrono::steady_clock::now() - t0;
     s.ns.push_back(el.count() / static_cast<double>(steps * n));
   };
