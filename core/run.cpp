@@ -10,6 +10,7 @@
 #include <csignal>
 #include <optional>
 #include <cstdio>
+#include <cstring>
 
 #include "core/build_info.hpp"
 #include "core/errors.hpp"
@@ -74,6 +75,35 @@ struct ExactTracker {
 /// The most steps a run may take (RunObserver's crawl test, check_step_budget).
 constexpr double kMaxSteps = 1e9;
 
+}  // namespace
+
+/// v - v == 0 holds for every finite v and fails for an infinity (inf - inf is NaN) and a NaN,
+/// exactly where std::isfinite fails; a quiet comparison, no branch per value: two values at a
+/// time in a GCC vector of the baseline's SSE2 width (wider generic vectors GCC 12 lowers to
+/// scalar compares and branches), their masks AND-ed; GCC 12 vectorises neither the loop
+/// exiting at the first non-finite value nor a scalar AND of comparisons. The viscous flyer
+/// at 20 um (`fctlab run --timers`): the per-step checks had taken 0.8 s of a 4.4 s solve.
+bool all_finite(std::span<const double> y) {
+  using Lanes = double __attribute__((vector_size(16)));
+  using Mask = long long __attribute__((vector_size(16)));
+  constexpr std::size_t kLanes = sizeof(Lanes) / sizeof(double);
+  const double* p = y.data();
+  const std::size_t n = y.size();
+  Mask ok = Mask{} - 1;  // all lanes true
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    Lanes d;
+    std::memcpy(&d, p + i, sizeof d);
+    ok &= (Mask)(d - d == 0.0);
+  }
+  bool all = true;
+  for (std::size_t l = 0; l < kLanes; ++l) all = all && ok[l] != 0;
+  for (; i < n; ++i) all = all && std::isfinite(p[i]);
+  return all;
+}
+
+namespace {
+
 /// Per-step checks (always on, O(N)): finite state, interruption; and the progress line.
 class RunObserver final : public StepObserver {
  public:
@@ -102,8 +132,10 @@ class RunObserver final : public StepObserver {
 
  private:
   void checks(double t, double dt, long step, std::span<const double> y) {
-    for (std::size_t i = 0; i < y.size(); ++i) {
-      if (!std::isfinite(y[i])) fail_non_finite(t, dt, step, y, i);
+    if (!all_finite(y)) {
+      for (std::size_t i = 0; i < y.size(); ++i) {
+        if (!std::isfinite(y[i])) fail_non_finite(t, dt, step, y, i);  // the first one
+      }
     }
     try {
       d_.check_state(t, y);

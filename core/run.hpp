@@ -84,4 +84,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options);
 /// The flag the SIGINT/SIGTERM handler sets while a run is in progress.
 void request_interrupt();
 
+/// Whether every value of y is finite (std::isfinite of each), the run loop's per-step test
+/// of the state; written to vectorise (run.cpp).
+bool all_finite(std::span<const double> y);
+
 }  // namespace fctlab

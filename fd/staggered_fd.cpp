@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstring>
 #include <limits>
+#include <stdexcept>
 
 #include "core/integrator.hpp"
 #include "limiters/fct_params.hpp"
@@ -80,14 +82,22 @@ void StaggeredFd::build_gather() {
   std::vector<std::size_t> lc(nn, kNoCell), rc(nn, kNoCell);
   for (std::size_t j = 0; j < nc; ++j) {
     const std::size_t i = grid_.left_node[j];
-    if (rc[i] != kNoCell || lc[i + 1] != kNoCell) return;  // two cells on one side: scatter
+    if (rc[i] != kNoCell || lc[i + 1] != kNoCell) {
+      throw std::logic_error(fmt::format("StaggeredFd: node {} has two cells on one side", i));
+    }
     rc[i] = j;
     lc[i + 1] = j;
   }
   for (std::size_t i = 0; i < nn; ++i) {
-    // The scatter adds the cells' terms in cell order: the gather's (0 - s_l) + s_r is that
-    // order only if the left cell comes first.
-    if (lc[i] != kNoCell && rc[i] != kNoCell && !(lc[i] < rc[i])) return;
+    // A scatter over the cells would add their terms in cell order; the gather's
+    // (0 - s_l) + s_r is that order (the finite-volume sum of rho0 dv/dt = dsigma/dX) when
+    // the left cell comes first, which StaggeredGrid guarantees (cells numbered left to
+    // right within each body, bodies left to right). A grid breaking that is a bug.
+    if (lc[i] != kNoCell && rc[i] != kNoCell && !(lc[i] < rc[i])) {
+      throw std::logic_error(
+          fmt::format("StaggeredFd: node {}'s left cell {} is not before its right cell {}", i,
+                      lc[i], rc[i]));
+    }
   }
   for (std::size_t i = 0; i < nn;) {
     const bool both = lc[i] != kNoCell && rc[i] != kNoCell;
@@ -103,7 +113,6 @@ void StaggeredFd::build_gather() {
     }
     node_runs_.push_back({b, i, static_cast<std::ptrdiff_t>(offset)});
   }
-  gather_kick_ = true;
 }
 
 /// The leapfrog's bound (warn_fct_stability above) for an explicit Runge-Kutta method with
@@ -166,7 +175,7 @@ void StaggeredFd::initial_state(std::span<double> y) const {
 
 template <bool kViscous>
 void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
-  const std::size_t nn = grid_.nodes(), nc = grid_.cells();
+  const std::size_t nn = grid_.nodes();
   const double* x = y.data();
   const double* v = y.data() + nn;
   const double* s = y.data() + 2 * nn;
@@ -193,42 +202,27 @@ void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
   }
   // 2. Node forces, Pa: m_i dv_i/dt = sigma_{i+1/2} - sigma_{i-1/2} (rho0 dv/dt = dsigma/dX
   //    lumped); a free end node has one cell only (traction free).
-  if (!gather_kick_) {
-    // Scatter (a grid whose nodes do not have their left cell before their right one).
-    std::fill(a, a + nn, 0.0);
-    const std::uint32_t* left = grid_.left_node.data();
-    for (std::size_t j = 0; j < nc; ++j) {
-      a[left[j]] += sig[j];
-      a[left[j] + 1] -= sig[j];
-    }
-    if (!contact_.empty()) {  // 3. contact at separable interfaces (fd/contact.hpp (b))
-      contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
-                       std::span<const double>(a, nn));
-    }
-    for (std::size_t i = 0; i < nn; ++i) a[i] *= inv_m[i];  // 4. accelerations, m/s^2
-  } else {
-    // Gathered per node: a_i = (0 - sigma_l) + sigma_r, a scatter's operations in its cell
-    // order (the left cell's term first, a missing cell's term left out), without its chain
-    // of stores and reloads of a[i + 1] through memory (one per cell; it bound the scatter
-    // loop). Edge nodes first, unscaled: the contact's resolve reads their forces (it reads
-    // the separable pairs' nodes only, which are edge nodes: one cell each).
-    for (const EdgeNode& e : edge_nodes_) {
-      double f = 0.0;
-      if (e.left_cell != kNoCell) f -= sig[e.left_cell];
-      if (e.right_cell != kNoCell) f += sig[e.right_cell];
-      a[e.node] = f;
-    }
-    if (!contact_.empty()) {  // 3. contact at separable interfaces (fd/contact.hpp (b))
-      contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
-                       std::span<const double>(a, nn));
-    }
-    // 4. Accelerations, m/s^2: the runs' forces scaled in the same loop.
-    for (const NodeRun& r : node_runs_) {
-      const double* sr = sig - r.offset;  // node i's right cell: sr[i]; left cell: sr[i - 1]
-      for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
-    }
-    for (const EdgeNode& e : edge_nodes_) a[e.node] *= inv_m[e.node];
+  // Gathered per node: a_i = (0 - sigma_l) + sigma_r, a scatter's operations in its cell
+  // order (the left cell's term first, a missing cell's term left out), without its chain
+  // of stores and reloads of a[i + 1] through memory (one per cell; it bound the scatter
+  // loop). Edge nodes first, unscaled: the contact's resolve reads their forces (it reads
+  // the separable pairs' nodes only, which are edge nodes: one cell each).
+  for (const EdgeNode& e : edge_nodes_) {
+    double f = 0.0;
+    if (e.left_cell != kNoCell) f -= sig[e.left_cell];
+    if (e.right_cell != kNoCell) f += sig[e.right_cell];
+    a[e.node] = f;
   }
+  if (!contact_.empty()) {  // 3. contact at separable interfaces (fd/contact.hpp (b))
+    contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
+                     std::span<const double>(a, nn));
+  }
+  // 4. Accelerations, m/s^2: the runs' forces scaled in the same loop.
+  for (const NodeRun& r : node_runs_) {
+    const double* sr = sig - r.offset;  // node i's right cell: sr[i]; left cell: sr[i - 1]
+    for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
+  }
+  for (const EdgeNode& e : edge_nodes_) a[e.node] *= inv_m[e.node];
   if (!contact_.empty()) contact_.apply(std::span<double>(a, nn));
   for (const HeldNode& h : grid_.held) a[h.node] = 0.0;  // fixed / velocity ends
 }
@@ -293,27 +287,75 @@ void StaggeredFd::tolerance_scales(std::span<const double>, std::span<double> sc
                         scales.subspan(2 * nn, grid_.cells()));
 }
 
+/// min(init, f(j) over all cells j), f(j, xl, vl) reading cell j's left node's position and
+/// velocity as xl[j], vl[j] (over the contiguous cell runs). By blocks: f into a buffer (a
+/// plain loop over contiguous arrays, which GCC vectorises, divisions and square roots
+/// included), then the buffer's minimum in four accumulators of two lanes (GCC vectors of the
+/// baseline's SSE2 width; GCC does not vectorise a min reduction of doubles itself without
+/// -ffinite-math-only, minpd differing from std::min on NaN). Each lane is updated as
+/// std::min(m, d) = d < m ? d : m, which skips a NaN d as the sequential std::min loop did,
+/// and a minimum does not depend on the order of its operands: the result is bitwise that
+/// loop's (tests/test_fd.cpp).
+template <class F>
+double StaggeredFd::min_over_cells(std::span<const double> y, double init, F f) const {
+  using Lanes = double __attribute__((vector_size(16)));  // 2 doubles
+  constexpr std::size_t kAcc = 4, kStride = kAcc * sizeof(Lanes) / sizeof(double), kBlock = 512;
+  alignas(64) double buf[kBlock];  // 4 KiB: stays in L1
+  const std::size_t nn = grid_.nodes();
+  Lanes m[kAcc];
+  for (Lanes& a : m) a = Lanes{} + init;
+  double tail = init;
+  for (const NodeRun& r : cell_runs_) {
+    const double* xl = y.data() + r.offset;
+    const double* vl = y.data() + nn + r.offset;
+    for (std::size_t b0 = r.begin; b0 < r.end; b0 += kBlock) {
+      const std::size_t len = std::min(kBlock, r.end - b0);
+      for (std::size_t k = 0; k < len; ++k) buf[k] = f(b0 + k, xl, vl);
+      std::size_t k = 0;
+      for (; k + kStride <= len; k += kStride) {
+        for (std::size_t a = 0; a < kAcc; ++a) {
+          Lanes d;
+          std::memcpy(&d, buf + k + 2 * a, sizeof d);
+          m[a] = d < m[a] ? d : m[a];
+        }
+      }
+      for (; k < len; ++k) tail = buf[k] < tail ? buf[k] : tail;
+    }
+  }
+  for (const Lanes& a : m) tail = std::min(tail, std::min(static_cast<double>(a[0]), static_cast<double>(a[1])));
+  return tail;
+}
+
 double StaggeredFd::max_stable_dt(std::span<const double> y) const {
   if (!viscosity_) return grid_.courant_one_dt();  // min dX / c: Courant number 1
-  const std::size_t nn = grid_.nodes(), nc = grid_.cells();
-  const double* x = y.data();
-  const double* v = y.data() + nn;
-  double dt = grid_.courant_one_dt();
-  for (std::size_t j = 0; j < nc; ++j) {
-    const std::uint32_t i = grid_.left_node[j];
-    const double rho_ratio = grid_.cell_dX[j] / (x[i + 1] - x[i]);  // rho / rho0
-    dt = std::min(dt, viscosity_->stable_dt(grid_.cell_dX[j], grid_.cell_c[j], rho_ratio,
-                                            v[i + 1] - v[i]));
-  }
-  return dt;
+  // Every step (the integrator's step size): vectorised over the cells (min_over_cells, the
+  // branch-free VnrViscosity::stable_dt). The viscous flyer at 20 um, `fctlab run --timers`:
+  // it had taken 1.6 s of a 4.4 s solve as a scalar loop calling stable_dt out of line.
+  const VnrViscosity visc = *viscosity_;
+  const double* dX = grid_.cell_dX.data();
+  const double* c = grid_.cell_c.data();
+  return min_over_cells(y, grid_.courant_one_dt(),
+                        [&](std::size_t j, const double* xl, const double* vl) {
+                          const double rho_ratio = dX[j] / (xl[j + 1] - xl[j]);  // rho / rho0
+                          return visc.stable_dt(dX[j], c[j], rho_ratio, vl[j + 1] - vl[j]);
+                        });
 }
 
 void StaggeredFd::check_state(double t, std::span<const double> y) const {
+  // J = dx / dX = rho0 / rho of every cell, every step: the smallest by min_over_cells
+  // (vectorised), and only if it is below the limit the cells again, for the first such cell
+  // (the one the message names, as the sequential check did). A NaN J is skipped by both.
   const double* x = y.data();
+  const double* dX = grid_.cell_dX.data();
+  const auto ratio = [&](std::size_t j, const double* xl, const double*) {
+    return (xl[j + 1] - xl[j]) / dX[j];
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (!(min_over_cells(y, kInf, ratio) < kMinLengthRatio)) return;
   for (std::size_t j = 0; j < grid_.cells(); ++j) {
     const std::uint32_t i = grid_.left_node[j];
-    const double ratio = (x[i + 1] - x[i]) / grid_.cell_dX[j];  // J = dx / dX = rho0 / rho
-    if (ratio < kMinLengthRatio) fail_length_ratio(grid_, "fd", j, ratio, t);
+    const double r = (x[i + 1] - x[i]) / dX[j];
+    if (r < kMinLengthRatio) fail_length_ratio(grid_, "fd", j, r, t);
   }
 }
 

@@ -105,8 +105,6 @@ class StaggeredFd final : public Discretisation {
 
   const StaggeredGrid& grid() const { return grid_; }
   const SeparableContact& contact() const { return contact_; }
-  /// Whether the kick gathers its node forces (build_gather) instead of scattering.
-  bool gathers_kick() const { return gather_kick_; }
   /// Cell j's stress including the artificial viscosity, sigma - q (Pa), of state y.
   double effective_stress(std::span<const double> y, std::size_t j) const;
   /// Gap of separable interface k (between bodies k and k+1) in state y, m.
@@ -132,8 +130,9 @@ class StaggeredFd final : public Discretisation {
   void (StaggeredFd::*kick_)(std::span<const double>, std::span<double>) = nullptr;
   /// The kick's node forces gathered per node (build_gather): runs [begin, end) of nodes
   /// whose cells are i-1-offset (left) and i-offset (right), and the other nodes (ends,
-  /// separable interface nodes) with their cells (kNoCell: none). Not built (gather_kick_
-  /// false: the kick scatters) if some node's left cell does not come before its right one.
+  /// separable interface nodes) with their cells (kNoCell: none). build_gather throws
+  /// std::logic_error if some node's left cell does not come before its right one (no
+  /// StaggeredGrid does that).
   struct NodeRun {
     std::size_t begin, end;
     std::ptrdiff_t offset;
@@ -148,8 +147,9 @@ class StaggeredFd final : public Discretisation {
   std::vector<NodeRun> cell_runs_;
   std::vector<double> cell_stress_;  ///< sigma - q per cell (the viscous kick's scratch), Pa
   std::vector<EdgeNode> edge_nodes_;
-  bool gather_kick_ = false;
   void build_gather();
+  template <class F>
+  double min_over_cells(std::span<const double> y, double init, F f) const;
 
   template <bool kViscous>
   void kick(std::span<const double> y, std::span<double> dydt);

@@ -20,10 +20,4 @@ VnrViscosity VnrViscosity::read(Params& method) {
   return v;
 }
 
-double VnrViscosity::stable_dt(double dX, double c, double rho_over_rho0, double dv) const {
-  if (!(dv < 0)) return dX / c;  // no viscosity in expansion: the wave limit
-  const double b = rho_over_rho0 * (linear * c + 2.0 * quadratic * quadratic * (-dv));  // m/s
-  return dX / (b + std::sqrt(b * b + c * c));  // lambda^2 + 2 mu <= 1 (header)
-}
-
 }  // namespace fctlab::fd

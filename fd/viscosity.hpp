@@ -31,6 +31,8 @@
 // lambda^2 + 2 mu <= 1, i.e.
 //   dt <= dX / (b + sqrt(b^2 + c^2))
 // (the classic hydrocode limit). It is below dX / c whenever b > 0.
+#include <cmath>
+
 #include "core/params.hpp"
 
 namespace fctlab::fd {
@@ -48,8 +50,18 @@ struct VnrViscosity {
     return rho * (quadratic * quadratic * d * d - linear * c * d);
   }
   /// The largest stable step of one cell (s) at Courant number 1: dX / (b + sqrt(b^2 + c^2)),
-  /// b = (rho / rho0) (c_L c + 2 c_Q^2 |dv|) in compression, b = 0 (dX / c) otherwise.
-  double stable_dt(double dX, double c, double rho_over_rho0, double dv) const;
+  /// b = (rho / rho0) (c_L c + 2 c_Q^2 |dv|) in compression, b = 0 otherwise, where it is
+  /// dX / c: in binary floating point with rounding to nearest sqrt(fl(c^2)) = c exactly (no
+  /// overflow or underflow: c is a wave speed), so 0 + sqrt(0 + c^2) = c. Written without a
+  /// branch (both pieces computed, b selected), so that the per-step loop over the cells
+  /// vectorises (StaggeredFd::max_stable_dt); a dv that is NaN gives b = 0, dX / c, as the
+  /// earlier `if (!(dv < 0)) return dX / c` did (tests/test_fd.cpp compares the two bitwise).
+  /// dX in m, c in m/s, dv in m/s.
+  double stable_dt(double dX, double c, double rho_over_rho0, double dv) const {
+    const double b_compress = rho_over_rho0 * (linear * c + 2.0 * quadratic * quadratic * (-dv));
+    const double b = dv < 0 ? b_compress : 0.0;  // m/s
+    return dX / (b + std::sqrt(b * b + c * c));  // lambda^2 + 2 mu <= 1 (header)
+  }
 };
 
 }  // namespace fctlab::fd

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "core/diagnostics.hpp"
 #include "core/output.hpp"
+#include "core/run.hpp"
 
 using namespace fctlab;
 
@@ -109,4 +112,26 @@ TEST(Diagnostics, TotalVariationStaysWithinBodies) {
   p[2].body = p[3].body = 1;
   p[3].velocity = 7;
   EXPECT_DOUBLE_EQ(total_variation(p, Field::velocity), 2.0 + 3.0);
+}
+
+TEST(AllFinite, FindsEveryNonFiniteValueWhereverItIs) {
+  // The run loop's per-step test (core/run.cpp: two lanes at a time, then a scalar tail): every
+  // length around the lane width, every position, both infinities and both NaN signs.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const double finite[] = {0.0, -0.0, 1.0, -2.5e300, std::numeric_limits<double>::max(),
+                           -std::numeric_limits<double>::max(),
+                           std::numeric_limits<double>::denorm_min(), 1e-310};
+  for (std::size_t n = 0; n <= 11; ++n) {
+    std::vector<double> y(n);
+    for (std::size_t i = 0; i < n; ++i) y[i] = finite[i % std::size(finite)];
+    EXPECT_TRUE(all_finite(y)) << n;
+    for (std::size_t p = 0; p < n; ++p) {
+      for (const double bad : {kInf, -kInf, kNaN, -kNaN}) {
+        std::vector<double> z = y;
+        z[p] = bad;
+        EXPECT_FALSE(all_finite(z)) << "n = " << n << ", value " << bad << " at " << p;
+      }
+    }
+  }
 }

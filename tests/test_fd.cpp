@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -243,6 +245,67 @@ TEST(FdOperator, ViscousStepLimit) {
   EXPECT_LT(e.undershoot, 1e-3);
 }
 
+TEST(FdOperator, VectorisedViscousStepLimitIsTheScalarMinimumBitwise) {
+  // max_stable_dt (partial minima over the cell runs, the branch-free stable_dt) against the
+  // sequential loop of the branching formula: dt = dX / c for dv >= 0 or NaN, else
+  // dX / (b + sqrt(b^2 + c^2)). Random states, compressing and expanding cells mixed, on grids
+  // of several topologies (bonded, separable, two materials) and cell counts that are not
+  // multiples of the lane count; also NaN velocities (skipped by both) and an expanding state.
+  struct Case {
+    std::vector<std::string> sets;
+    fd::VnrViscosity visc;  // the coefficients the case sets (c_L, c_Q)
+  };
+  const std::vector<Case> cases = {
+      {{"method.stabilisation=[viscosity]"}, {}},
+      {{"method.stabilisation=[viscosity]", "interfaces=bonded"}, {}},
+      {{"method.stabilisation=[viscosity]",
+        "materials.al={model: linear_elastic, density: 2700, bulk_modulus: 76e9, "
+        "shear_modulus: 26e9}",
+        "bodies.1.material=al", "method.spacing=3.7e-5"},
+       {}},
+      {{"method.stabilisation=[viscosity]", "method.viscosity.alpha=0",
+        "method.viscosity.beta=4"},
+       {0.0, 4.0}},
+  };
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> jump(-60.0, 40.0), stretch(0.9, 1.1);
+  for (const auto& [sets, visc] : cases) {
+    FdRun r(sets);
+    const fd::StaggeredGrid& g = r.fd->grid();
+    const std::size_t nn = g.nodes(), nc = g.cells();
+    for (int trial = 0; trial < 4; ++trial) {
+      std::vector<double> y = r.y0;
+      for (std::size_t i = 1; i < nn; ++i) {
+        y[i] = y[i - 1] + (r.y0[i] - r.y0[i - 1]) * stretch(gen);  // keeps each body's order
+        y[nn + i] = y[nn + i - 1] + jump(gen);
+      }
+      if (trial == 1) y[nn + nn / 3] = std::numeric_limits<double>::quiet_NaN();
+      if (trial == 2) {
+        for (std::size_t i = 0; i < nn; ++i) y[nn + i] = static_cast<double>(i);  // expanding
+      }
+      double expected = g.courant_one_dt();
+      for (std::size_t j = 0; j < nc; ++j) {
+        const std::size_t i = g.left_node[j];
+        const double dX = g.cell_dX[j], c = g.cell_c[j], dv = y[nn + i + 1] - y[nn + i];
+        double dt = dX / c;
+        if (dv < 0) {
+          const double b = dX / (y[i + 1] - y[i]) *
+                           (visc.linear * c + 2.0 * visc.quadratic * visc.quadratic * (-dv));
+          dt = dX / (b + std::sqrt(b * b + c * c));
+        }
+        expected = std::min(expected, dt);
+      }
+      const double got = r.d->max_stable_dt(y);
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(expected))
+          << testing::PrintToString(sets) << " trial " << trial << ": " << got << " vs "
+          << expected;
+      if (trial == 2) {
+        EXPECT_EQ(got, g.courant_one_dt());
+      }
+    }
+  }
+}
+
 // --------------------------------------------------------------------------------------------
 // Exactness at Courant number 1 (DESIGN.md, Facts)
 
@@ -394,7 +457,6 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
   };
   for (const auto& sets : cases) {
     FdRun r(sets);
-    ASSERT_TRUE(r.fd->gathers_kick());
     const fd::StaggeredGrid& g = r.fd->grid();
     const std::size_t nn = g.nodes(), nc = g.cells();
     std::vector<double> y = r.y0;
@@ -831,6 +893,19 @@ TEST(FdCellCollapse, CheckStateAcceptsModerateCompressionAndRejectsCollapse) {
   y[i + 1] = y[i] - 0.1 * dX;  // inverted
   EXPECT_THROW(run.d->check_state(1e-6, y), NumericalError);
   EXPECT_NO_THROW(run.d->check_state(0.0, run.y0));
+  // Two collapsed cells: the message names the first (the check finds the smallest J over
+  // the cells, then the first cell below the limit), here the less compressed one.
+  y = run.y0;
+  for (const std::size_t k : {std::size_t{5}, std::size_t{2}}) {
+    const std::size_t n = g.left_node[k];
+    y[n + 1] = y[n] + (k == 2 ? 0.5 : 0.1) * fd::kMinLengthRatio * g.cell_dX[k];
+  }
+  try {
+    run.d->check_state(1e-6, y);
+    ADD_FAILURE() << "no error for two collapsed cells";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("cell 2 of body 'flyer'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FdCellCollapse, TheExtremeSpeedsOfTheStabilityStudyStillRun) {
