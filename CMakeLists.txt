@@ -31,6 +31,15 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 
+# -ffp-contract=off: no a * b + c becomes a fused multiply-add. The baseline x86-64 and AVX2
+# code has no FMA anyway; the AVX-512 variants chosen at run time (core/simd.hpp,
+# limiters/fct.cpp) would get it (avx512f brings FMA, and GCC's default for C++ is
+# -ffp-contract=fast), and would then round differently from the baseline. With it off every
+# variant gives bitwise the same numbers (the tests compare them). -fno-math-errno: std::sqrt
+# need not set errno (never read), so that loops taking square roots vectorise;
+# -fno-trapping-math: GCC may compute both sides of a select (a vector blend) since no code
+# here reads the floating-point exception flags or traps on them. Neither changes a value.
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 add_library(fctlab_warnings INTERFACE)
 target_compile_options(fctlab_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion)

@@ -15,6 +15,7 @@ add_library(fctlab_core
   diagnostics.cpp
   output.cpp
   run.cpp
+  simd.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
 )
 # The commit the build is made from, regenerated at every build (rewritten only on a change).

@@ -11,7 +11,3 @@ add_library(fctlab_fd
   register.cpp
 )
 target_link_libraries(fctlab_fd PUBLIC fctlab_limiters fctlab_core PRIVATE fctlab_warnings)
-# staggered_fd.cpp: -fno-math-errno lets the per-step stable-step loop's std::sqrt vectorise
-# (errno is never read; sqrt of b^2 + c^2 >= 0 never sets it), -fno-trapping-math its selects;
-# neither changes a value (tests/test_fd.cpp compares the loop with the scalar form bitwise).
-set_source_files_properties(staggered_fd.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "core/integrator.hpp"
+#include "core/simd.hpp"
 #include "limiters/fct_params.hpp"
 
 namespace fctlab::fd {
@@ -290,7 +291,7 @@ void StaggeredFd::tolerance_scales(std::span<const double>, std::span<double> sc
 /// min(init, f(j) over all cells j), f(j, xl, vl) reading cell j's left node's position and
 /// velocity as xl[j], vl[j] (over the contiguous cell runs). By blocks: f into a buffer (a
 /// plain loop over contiguous arrays, which GCC vectorises, divisions and square roots
-/// included), then the buffer's minimum in four accumulators of two lanes (GCC vectors of the
+/// included, in the widest vectors the CPU has: core/simd.hpp), then the buffer's minimum in four accumulators of two lanes (GCC vectors of the
 /// baseline's SSE2 width; GCC does not vectorise a min reduction of doubles itself without
 /// -ffinite-math-only, minpd differing from std::min on NaN). Each lane is updated as
 /// std::min(m, d) = d < m ? d : m, which skips a NaN d as the sequential std::min loop did,
@@ -310,7 +311,9 @@ double StaggeredFd::min_over_cells(std::span<const double> y, double init, F f) 
     const double* vl = y.data() + nn + r.offset;
     for (std::size_t b0 = r.begin; b0 < r.end; b0 += kBlock) {
       const std::size_t len = std::min(kBlock, r.end - b0);
-      for (std::size_t k = 0; k < len; ++k) buf[k] = f(b0 + k, xl, vl);
+      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+        for (std::size_t k = 0; k < len; ++k) buf[k] = f(b0 + k, xl, vl);
+      });
       std::size_t k = 0;
       for (; k + kStride <= len; k += kStride) {
         for (std::size_t a = 0; a < kAcc; ++a) {
@@ -335,7 +338,7 @@ double StaggeredFd::max_stable_dt(std::span<const double> y) const {
   const double* dX = grid_.cell_dX.data();
   const double* c = grid_.cell_c.data();
   return min_over_cells(y, grid_.courant_one_dt(),
-                        [&](std::size_t j, const double* xl, const double* vl) {
+                        [&](std::size_t j, const double* xl, const double* vl) FCTLAB_SIMD_INLINE {
                           const double rho_ratio = dX[j] / (xl[j + 1] - xl[j]);  // rho / rho0
                           return visc.stable_dt(dX[j], c[j], rho_ratio, vl[j + 1] - vl[j]);
                         });
@@ -347,7 +350,7 @@ void StaggeredFd::check_state(double t, std::span<const double> y) const {
   // (the one the message names, as the sequential check did). A NaN J is skipped by both.
   const double* x = y.data();
   const double* dX = grid_.cell_dX.data();
-  const auto ratio = [&](std::size_t j, const double* xl, const double*) {
+  const auto ratio = [&](std::size_t j, const double* xl, const double*) FCTLAB_SIMD_INLINE {
     return (xl[j + 1] - xl[j]) / dX[j];
   };
   constexpr double kInf = std::numeric_limits<double>::infinity();

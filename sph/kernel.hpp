@@ -18,6 +18,7 @@
 #include <string>
 
 #include "core/registry.hpp"
+#include "core/simd.hpp"
 
 namespace fctlab::sph {
 
@@ -72,31 +73,36 @@ class ShapeKernel : public Kernel {
     return q < support ? Shape::adf(q) * (inv_h * inv_h) : 0.0;
   }
   /// The same numbers as dW, without control flow in the loop: every value is computed and
-  /// the result selected (Shape::df_select evaluates both pieces of a piecewise shape), so the
-  /// loop vectorises. With the branches it ran scalar: 27 % of the SPH right-hand side at
-  /// N = 1e5 (studies/bench/RESULTS.md). no-trapping-math (here and on df_select) lets GCC
-  /// compute the operations it would otherwise keep under the condition (they might raise a
-  /// floating-point exception); it changes no value: no reassociation, no contraction.
-  /// Compiled for the x86-64 baseline and for AVX2 (4-wide divisions; no FMA, so the same
-  /// rounding, as in limiters/fct.cpp), chosen at run time.
+  /// the result selected (Shape::adf_select evaluates both pieces of a piecewise shape), so
+  /// the loop vectorises. With the branches it ran scalar: 27 % of the SPH right-hand side at
+  /// N = 1e5 (studies/bench/RESULTS.md). The project's -fno-trapping-math (top-level
+  /// CMakeLists.txt) lets GCC compute the operations it would otherwise keep under the
+  /// condition; it changes no value. Compiled for the baseline, AVX2 and AVX-512, chosen at
+  /// run time (core/simd.hpp: the same rounding on every variant).
   void dW_batch(std::span<const double> r, std::span<const double> inv_h,
                 std::span<double> out) const override {
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-    static const bool avx2 = __builtin_cpu_supports("avx2");
-    if (avx2) {
-      batch_avx2(r.data(), inv_h.data(), out.data(), out.size());
-      return;
-    }
-#endif
-    batch_base(r.data(), inv_h.data(), out.data(), out.size());
+    const double* __restrict rp = r.data();
+    const double* __restrict ip = inv_h.data();
+    double* __restrict op = out.data();
+    const std::size_t n = out.size();
+    simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+      for (std::size_t p = 0; p < n; ++p) {  // dW_inv without control flow
+        const double q = rp[p] * ip[p];
+        const double d = Shape::adf_select(q) * (ip[p] * ip[p]);
+        op[p] = q < support ? d : 0.0;
+      }
+    });
   }
   int uniform_geometry(std::size_t width, bool check, std::size_t i0, std::size_t i1,
                        std::size_t s0, const double* x, double radius, const double* inv_h,
                        double* gx, double* r, double* out) const override {
-    const Geometry g{i0, i1, s0, x, radius, inv_h, gx, r, out};
     const auto pick = [&]<std::size_t B>() {
-      if (check) return r != nullptr ? geometry<B, true, true>(g) : geometry<B, true, false>(g);
-      return r != nullptr ? geometry<B, false, true>(g) : geometry<B, false, false>(g);
+      if (check) {
+        return r != nullptr ? geometry<B, true, true>(i0, i1, s0, x, radius, inv_h, gx, r, out)
+                            : geometry<B, true, false>(i0, i1, s0, x, radius, inv_h, gx, r, out);
+      }
+      return r != nullptr ? geometry<B, false, true>(i0, i1, s0, x, radius, inv_h, gx, r, out)
+                          : geometry<B, false, false>(i0, i1, s0, x, radius, inv_h, gx, r, out);
     };
     switch (width) {
       case 1: return pick.template operator()<1>();
@@ -107,80 +113,35 @@ class ShapeKernel : public Kernel {
   }
 
  private:
-  struct Geometry {
-    std::size_t i0, i1, s0;
-    const double* x;
-    double radius;
-    const double* inv_h;
-    double *gx, *r, *out;
-  };
   /// uniform_geometry for band width B: fixed offsets, no inner control flow (the loop
   /// vectorises; with the window ends read from the neighbour list, AVX2 code emulated a
-  /// gather with scalar loads: a quarter of the right-hand side at N = 1e3 on a Zen 1).
+  /// gather with scalar loads: a quarter of the right-hand side at N = 1e3 on a Zen 1). In
+  /// AVX-512 where the CPU has it: BM_SphRhs 3.8 -> 3.0 ns per particle at N = 1e3, 4.3 ->
+  /// 3.9 at 1e5 on the Zen 5 of 2026-12-17 (alternating runs against the AVX2 build).
   template <std::size_t B, bool kCheck, bool kStoreR>
-  [[gnu::always_inline, gnu::optimize("no-trapping-math")]] static inline int geometry_loop(
-      std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict x,
-      double radius, const double* __restrict ip, double* __restrict gx,
-      double* __restrict rp, double* __restrict op) {
-    int stale = 0;
-    for (std::size_t i = i0; i < i1; ++i) {
-      const std::size_t S = s0 + B * (i - i0);
-      if constexpr (kCheck) stale |= static_cast<int>(x[i + B + 1] - x[i] < radius);
-      gx[i] = x[i];
+  static int geometry(std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict x,
+                      double radius, const double* __restrict ip, double* __restrict gx,
+                      double* __restrict rp, double* __restrict op) {
+    return simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+      int stale = 0;
+      for (std::size_t i = i0; i < i1; ++i) {
+        const std::size_t S = s0 + B * (i - i0);
+        if constexpr (kCheck) stale |= static_cast<int>(x[i + B + 1] - x[i] < radius);
+        gx[i] = x[i];
 #pragma GCC unroll 4
-      for (std::size_t d = 1; d <= B; ++d) {
-        const std::size_t p = S + d - 1;
-        const double rr = x[i + d] - x[i];  // m
-        if constexpr (kStoreR) rp[p] = rr;
-        const double q = rr * ip[p];  // as batch_loop
-        const double dw = Shape::adf_select(q) * (ip[p] * ip[p]);
-        op[p] = q < support ? dw : 0.0;
+        for (std::size_t d = 1; d <= B; ++d) {
+          const std::size_t p = S + d - 1;
+          const double rr = x[i + d] - x[i];  // m
+          if constexpr (kStoreR) rp[p] = rr;
+          const double q = rr * ip[p];  // as dW_batch
+          const double dw = Shape::adf_select(q) * (ip[p] * ip[p]);
+          op[p] = q < support ? dw : 0.0;
+        }
       }
-    }
-    (void)radius, (void)rp;
-    return stale;
+      (void)radius, (void)rp;
+      return stale;
+    });
   }
-  template <std::size_t B, bool kCheck, bool kStoreR>
-  [[gnu::optimize("no-trapping-math")]] static int geometry_base(const Geometry& g) {
-    return geometry_loop<B, kCheck, kStoreR>(g.i0, g.i1, g.s0, g.x, g.radius, g.inv_h, g.gx,
-                                              g.r, g.out);
-  }
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  template <std::size_t B, bool kCheck, bool kStoreR>
-  [[gnu::target("avx2"), gnu::optimize("no-trapping-math")]] static int geometry_avx2(
-      const Geometry& g) {
-    return geometry_loop<B, kCheck, kStoreR>(g.i0, g.i1, g.s0, g.x, g.radius, g.inv_h, g.gx,
-                                              g.r, g.out);
-  }
-#endif
-  template <std::size_t B, bool kCheck, bool kStoreR>
-  static int geometry(const Geometry& g) {
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-    static const bool avx2 = __builtin_cpu_supports("avx2");
-    if (avx2) return geometry_avx2<B, kCheck, kStoreR>(g);
-#endif
-    return geometry_base<B, kCheck, kStoreR>(g);
-  }
-
-  [[gnu::always_inline, gnu::optimize("no-trapping-math")]] static inline void batch_loop(
-      const double* __restrict rp, const double* __restrict ip, double* __restrict op,
-      std::size_t n) {
-    for (std::size_t p = 0; p < n; ++p) {  // dW_inv without control flow
-      const double q = rp[p] * ip[p];
-      const double d = Shape::adf_select(q) * (ip[p] * ip[p]);
-      op[p] = q < support ? d : 0.0;
-    }
-  }
-  [[gnu::optimize("no-trapping-math")]] static void batch_base(const double* rp, const double* ip,
-                                                               double* op, std::size_t n) {
-    batch_loop(rp, ip, op, n);
-  }
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  [[gnu::target("avx2"), gnu::optimize("no-trapping-math")]] static void batch_avx2(
-      const double* rp, const double* ip, double* op, std::size_t n) {
-    batch_loop(rp, ip, op, n);
-  }
-#endif
 };
 
 /// Cubic B-spline (M4): f = 1 - 3/2 q^2 + 3/4 q^3 (q < 1), 1/4 (2 - q)^3 (1 <= q < 2),
@@ -200,7 +161,7 @@ struct CubicSplineShape {
     return -0.5 * (s * s);
   }
   /// adf with both pieces computed, then selected (bitwise adf; for dW_batch).
-  [[gnu::optimize("no-trapping-math")]] static double adf_select(double q) {
+  [[gnu::always_inline]] static inline double adf_select(double q) {
     const double inner = q * (1.5 * q - 2.0);
     const double s = 2.0 - q;
     const double outer = -0.5 * (s * s);
@@ -222,7 +183,7 @@ struct WendlandC2Shape {
     const double s = 1.0 - 0.5 * q;
     return -1.875 * q * (s * s);
   }
-  [[gnu::optimize("no-trapping-math")]] static double adf_select(double q) { return adf(q); }
+  [[gnu::always_inline]] static inline double adf_select(double q) { return adf(q); }
 };
 
 using CubicSpline = ShapeKernel<CubicSplineShape>;

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "core/errors.hpp"
+#include "core/simd.hpp"
 #include "limiters/fct_params.hpp"
 
 namespace fctlab::sph {
@@ -376,20 +377,19 @@ void SphDiscretisation::initial_state(std::span<double> y) const {
 // alone, and ran them scalar (the derivative pass, 2 divisions per particle, was a fifth of
 // the right-hand side at N = 1e5, measured with perf). Those that vectorise (the volumes, the
 // pair sums of uniform runs and their fused pass, the derivatives; the runs' geometry is the
-// kernel's, Kernel::uniform_geometry) are compiled for the x86-64 baseline and for AVX2 (4-wide, divisions too; no FMA, so the same rounding, as
-// sph/kernel.hpp and limiters/fct.cpp), chosen at run time: bitwise the same numbers.
+// kernel's, Kernel::uniform_geometry) are compiled for the x86-64 baseline and for AVX2
+// (4-wide, divisions too), chosen at run time (core/simd.hpp: the same rounding on every
+// variant, bitwise the same numbers; tests/test_sph.cpp compares them).
 // Memory: in_first_, grad_v_ and the runs add about 13 B per particle (BM_MemorySph 639 ->
 // 652 B per particle at N = 1e6); the symmetric form's sym_ 8 B more.
 
 namespace {
 
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#define FCTLAB_SPH_X86 1
-bool use_avx2() {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2;
-}
-#endif
+/// The loops below run in AVX2 where the CPU has it (core/simd.hpp), and no wider: in
+/// AVX-512 the fused pass measured slower at N >= 1e5 on the Zen 5 of 2026-12-17 (BM_SphRhs
+/// 3.2 -> 4.5-5.3 ns per particle at 1e5; its many streams of unaligned 64-byte accesses),
+/// faster only at 1e3 (3.2 -> 2.5-3.0).
+constexpr simd::Isa kSphIsa = simd::Isa::avx2;
 
 /// One pass over particles [i0, i1): the staleness test of NeighbourList::stale on the same
 /// numbers (when kCheck: is some i's first particle past its window, ends[i] < n, closer than
@@ -421,20 +421,8 @@ int geometry_general(std::size_t i0, std::size_t i1, std::size_t n, const double
                                                 double* __restrict vol) {
   for (std::size_t i = 0; i < n; ++i) vol[i] = m[i] / rho[i];
 }
-void volumes_base(std::size_t n, const double* m, const double* rho, double* vol) {
-  volumes_body(n, m, rho, vol);
-}
-#ifdef FCTLAB_SPH_X86
-[[gnu::target("avx2")]] void volumes_avx2(std::size_t n, const double* m, const double* rho,
-                                          double* vol) {
-  volumes_body(n, m, rho, vol);
-}
-#endif
 void volumes(std::size_t n, const double* m, const double* rho, double* vol) {
-#ifdef FCTLAB_SPH_X86
-  if (use_avx2()) return volumes_avx2(n, m, rho, vol);
-#endif
-  volumes_base(n, m, rho, vol);
+  simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE { volumes_body(n, m, rho, vol); });
 }
 
 /// Inputs and outputs of the pair sums (pointers into the operator's arrays).
@@ -612,23 +600,11 @@ template <std::size_t B, bool kKick, bool kDrift>
   (void)gr, (void)gv;
 }
 template <std::size_t B, bool kKick, bool kDrift>
-void pair_sums_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, const PairSums& p) {
-  pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
-}
-#ifdef FCTLAB_SPH_X86
-template <std::size_t B, bool kKick, bool kDrift>
-[[gnu::target("avx2")]] void pair_sums_uniform_avx2(std::size_t i0, std::size_t i1,
-                                                    std::size_t s0, const PairSums& p) {
-  pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
-}
-#endif
-template <std::size_t B, bool kKick, bool kDrift>
 void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
   const std::size_t s0 = p.start[i0];
-#ifdef FCTLAB_SPH_X86
-  if (use_avx2()) return pair_sums_uniform_avx2<B, kKick, kDrift>(i0, i1, s0, p);
-#endif
-  pair_sums_uniform_base<B, kKick, kDrift>(i0, i1, s0, p);
+  simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
+    pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
+  });
 }
 
 /// Inputs and outputs of the derivative pass (over particle ranges: derivatives(d, i0, i1)).
@@ -680,26 +656,12 @@ template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDri
   }
 }
 template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
-void derivatives_base(const Derivatives& d, std::size_t i0, std::size_t i1) {
-  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
-      i0, i1, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
-}
-#ifdef FCTLAB_SPH_X86
-template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
-[[gnu::target("avx2")]] void derivatives_avx2(const Derivatives& d, std::size_t i0,
-                                            std::size_t i1) {
-  derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
-      i0, i1, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho);
-}
-#endif
-template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
 void derivatives(const Derivatives& d, std::size_t i0, std::size_t i1) {
-#ifdef FCTLAB_SPH_X86
-  if (use_avx2()) {
-    return derivatives_avx2<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d, i0, i1);
-  }
-#endif
-  derivatives_base<kSymmetric, kCorrected, kViscous, kKick, kDrift>(d, i0, i1);
+  simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
+    derivatives_body<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
+        i0, i1, d.grad, d.grad_v, d.acc_visc, d.L, d.v, d.rho, d.M, d.rho0, d.dx, d.dv, d.ds,
+        d.drho);
+  });
 }
 
 /// The fused pass of a uniform run [i0, i1) of band width B whose particles are no ghost's
@@ -730,28 +692,13 @@ template <std::size_t B, bool kKick, bool kDrift>
   }
 }
 template <std::size_t B, bool kKick, bool kDrift>
-void fused_uniform_base(std::size_t i0, std::size_t i1, std::size_t s0, const PairSums& p,
-                        const Derivatives& d, double* scratch) {
-  fused_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0, d.dx,
-                                       d.dv, d.ds, d.drho, scratch);
-}
-#ifdef FCTLAB_SPH_X86
-template <std::size_t B, bool kKick, bool kDrift>
-[[gnu::target("avx2")]] void fused_uniform_avx2(std::size_t i0, std::size_t i1, std::size_t s0,
-                                                const PairSums& p, const Derivatives& d,
-                                                double* scratch) {
-  fused_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0, d.dx,
-                                       d.dv, d.ds, d.drho, scratch);
-}
-#endif
-template <std::size_t B, bool kKick, bool kDrift>
 void fused_uniform(std::size_t i0, std::size_t i1, const PairSums& p, const Derivatives& d,
                    double* scratch) {
   const std::size_t s0 = p.start[i0];
-#ifdef FCTLAB_SPH_X86
-  if (use_avx2()) return fused_uniform_avx2<B, kKick, kDrift>(i0, i1, s0, p, d, scratch);
-#endif
-  fused_uniform_base<B, kKick, kDrift>(i0, i1, s0, p, d, scratch);
+  simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
+    fused_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0,
+                                         d.dx, d.dv, d.ds, d.drho, scratch);
+  });
 }
 
 /// All pair sums: the uniform runs by pair_sums_uniform (difference form without viscosity),

@@ -153,7 +153,7 @@ TEST(Cli, CheckRejectsWhatOnlyTheIntegratorsSetUpSees) {
 TEST(Cli, LostOutputAndEmptyOutFolderAreErrors) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
   const fs::path err = scratch("full") / "err";
-  for (const std::string args : {"check '" + kScene + "'", std::string("list")}) {
+  for (const std::string& args : {"check '" + kScene + "'", std::string("list")}) {
     const std::string cmd = std::string("'") + FCTLAB_EXE + "' " + args + " >/dev/full 2>'" +
                             err.string() + "'";
     const int raw = std::system(cmd.c_str());

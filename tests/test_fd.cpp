@@ -25,6 +25,7 @@
 #include "core/integrator.hpp"
 #include "core/run.hpp"
 #include "core/scene.hpp"
+#include "core/simd.hpp"
 #include "fd/register.hpp"
 #include "fd/staggered_fd.hpp"
 
@@ -295,13 +296,18 @@ TEST(FdOperator, VectorisedViscousStepLimitIsTheScalarMinimumBitwise) {
         }
         expected = std::min(expected, dt);
       }
-      const double got = r.d->max_stable_dt(y);
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(expected))
-          << testing::PrintToString(sets) << " trial " << trial << ": " << got << " vs "
-          << expected;
-      if (trial == 2) {
-        EXPECT_EQ(got, g.courant_one_dt());
+      const simd::Isa initial = simd::current_isa();
+      for (const simd::Isa isa : simd::supported_isas()) {  // every vector width (core/simd.hpp)
+        simd::set_isa(isa);
+        const double got = r.d->max_stable_dt(y);
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(expected))
+            << testing::PrintToString(sets) << " trial " << trial << " " << simd::isa_name(isa)
+            << ": " << got << " vs " << expected;
+        if (trial == 2) {
+          EXPECT_EQ(got, g.courant_one_dt());
+        }
       }
+      simd::set_isa(initial);
     }
   }
 }

@@ -19,6 +19,7 @@
 #include "core/exact.hpp"
 #include "core/integrator.hpp"
 #include "core/scene.hpp"
+#include "core/simd.hpp"
 #include "sph/register.hpp"
 #include "sph/sph.hpp"
 
@@ -335,6 +336,41 @@ TEST(Sph, UniformRunLoopsGiveTheBitsOfTheGeneralLoop) {
     general->integrator->advance_to(28e-6, nullptr);
     EXPECT_TRUE(same(fast->integrator->state(), general->integrator->state()));
   }
+}
+
+TEST(Sph, EveryInstructionSetGivesTheSameBits) {
+  // The vectorised loops (core/simd.hpp: baseline, AVX2, AVX-512 where the CPU has them) must
+  // give bitwise the same right-hand sides and whole runs, for the forms whose loops differ.
+  const auto same = [](std::span<const double> a, std::span<const double> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  };
+  const simd::Isa initial = simd::current_isa();
+  for (const std::vector<std::string>& o :
+       {std::vector<std::string>{}, {"method.sph.gradient_correction=true"},
+        {"method.stabilisation=fct", "method.spacing=0.25e-3", "method.sph.h_over_dx=1.9"},
+        {"method.sph.kernel=wendland_c2", "method.sph.h_over_dx=1.5"},
+        {"method.stabilisation=viscosity"}}) {
+    SCOPED_TRACE(o.empty() ? std::string("pure") : o.front() + (o.size() > 1 ? " ..." : ""));
+    std::vector<double> y_ref, f_ref;
+    for (const simd::Isa isa : simd::supported_isas()) {
+      SCOPED_TRACE(simd::isa_name(isa));
+      simd::set_isa(isa);
+      auto run = build(o);
+      run->integrator->advance_to(6e-6, nullptr);
+      const std::vector<double> y(run->integrator->state().begin(),
+                                  run->integrator->state().end());
+      std::vector<double> f(y.size());
+      run->d->rhs(6e-6, y, f);
+      if (y_ref.empty()) {
+        y_ref = y;
+        f_ref = f;
+        continue;
+      }
+      EXPECT_TRUE(same(y, y_ref));
+      EXPECT_TRUE(same(f, f_ref));
+    }
+  }
+  simd::set_isa(initial);
 }
 
 TEST(Sph, InteriorStalenessTestOfUniformRunsMatchesTheList) {

@@ -7,11 +7,13 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/simd.hpp"
 #include "sph/kernel.hpp"
 
 using fctlab::sph::Kernel;
 using fctlab::sph::kernels;
 using fctlab::sph::make_kernel;
+namespace simd = fctlab::simd;
 
 namespace {
 
@@ -92,8 +94,14 @@ TEST_P(EveryKernel, BatchEqualsScalar) {
     h.push_back(1e-4 * (1 + 0.01 * i));
     inv_h.push_back(1.0 / h.back());
   }
-  k->dW_batch(r, inv_h, out);  // takes 1 / h
-  for (int i = 0; i < 50; ++i) EXPECT_EQ(out[i], k->dW(r[i], h[i]));
+  const simd::Isa initial = simd::current_isa();
+  for (const simd::Isa isa : simd::supported_isas()) {  // every vector width (core/simd.hpp)
+    simd::set_isa(isa);
+    std::fill(out.begin(), out.end(), -1.0);
+    k->dW_batch(r, inv_h, out);  // takes 1 / h
+    for (int i = 0; i < 50; ++i) EXPECT_EQ(out[i], k->dW(r[i], h[i])) << simd::isa_name(isa);
+  }
+  simd::set_isa(initial);
 }
 
 TEST_P(EveryKernel, UniformGeometryEqualsTheDistancesAndTheBatch) {
@@ -102,41 +110,47 @@ TEST_P(EveryKernel, UniformGeometryEqualsTheDistancesAndTheBatch) {
   // the staleness test, for every band width, with and without storing r; particles on an
   // irregular lattice (spacing 1e-4 m +- 30 %), i0 > 0 and s0 > 0 as inside an operator.
   const auto k = make_kernel(GetParam());
-  const std::size_t n = 80, i0 = 5, i1 = 60, s0 = 7;
-  std::vector<double> x(n);
-  for (std::size_t i = 1; i < n; ++i) x[i] = x[i - 1] + 1e-4 * (1.0 + 0.3 * std::sin(1.7 * static_cast<double>(i)));
-  for (std::size_t B = 1; B <= 4; ++B) {
-    SCOPED_TRACE(B);
-    const std::size_t np = s0 + B * (i1 - i0);
-    std::vector<double> inv_h(np), r_ref(np), w_ref(np);
-    for (std::size_t p = 0; p < np; ++p) {  // h about 0.6 B dx: some pairs outside the support
-      inv_h[p] = 1.0 / (0.6e-4 * static_cast<double>(B) * (1.0 + 0.01 * static_cast<double>(p)));
-    }
-    for (std::size_t i = i0; i < i1; ++i) {
-      for (std::size_t d = 1; d <= B; ++d) r_ref[s0 + B * (i - i0) + d - 1] = x[i + d] - x[i];
-    }
-    k->dW_batch(r_ref, inv_h, w_ref);
-    for (const bool store : {true, false}) {
-      std::vector<double> gx(n, -1.0), r(np, -1.0), w(np, -1.0);
-      const int stale = k->uniform_geometry(B, false, i0, i1, s0, x.data(), 0.0, inv_h.data(),
-                                            gx.data(), store ? r.data() : nullptr, w.data());
-      EXPECT_EQ(stale, 0);
-      for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(gx[i], i >= i0 && i < i1 ? x[i] : -1.0);
-      for (std::size_t p = 0; p < np; ++p) {
-        EXPECT_EQ(w[p], p >= s0 ? w_ref[p] : -1.0) << p;
-        EXPECT_EQ(r[p], store && p >= s0 ? r_ref[p] : -1.0) << p;
+  const simd::Isa initial = simd::current_isa();
+  for (const simd::Isa isa : simd::supported_isas()) {  // every vector width (core/simd.hpp)
+    SCOPED_TRACE(simd::isa_name(isa));
+    simd::set_isa(isa);
+    const std::size_t n = 80, i0 = 5, i1 = 60, s0 = 7;
+    std::vector<double> x(n);
+    for (std::size_t i = 1; i < n; ++i) x[i] = x[i - 1] + 1e-4 * (1.0 + 0.3 * std::sin(1.7 * static_cast<double>(i)));
+    for (std::size_t B = 1; B <= 4; ++B) {
+      SCOPED_TRACE(B);
+      const std::size_t np = s0 + B * (i1 - i0);
+      std::vector<double> inv_h(np), r_ref(np), w_ref(np);
+      for (std::size_t p = 0; p < np; ++p) {  // h about 0.6 B dx: some pairs outside the support
+        inv_h[p] = 1.0 / (0.6e-4 * static_cast<double>(B) * (1.0 + 0.01 * static_cast<double>(p)));
+      }
+      for (std::size_t i = i0; i < i1; ++i) {
+        for (std::size_t d = 1; d <= B; ++d) r_ref[s0 + B * (i - i0) + d - 1] = x[i + d] - x[i];
+      }
+      k->dW_batch(r_ref, inv_h, w_ref);
+      for (const bool store : {true, false}) {
+        std::vector<double> gx(n, -1.0), r(np, -1.0), w(np, -1.0);
+        const int stale = k->uniform_geometry(B, false, i0, i1, s0, x.data(), 0.0, inv_h.data(),
+                                              gx.data(), store ? r.data() : nullptr, w.data());
+        EXPECT_EQ(stale, 0);
+        for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(gx[i], i >= i0 && i < i1 ? x[i] : -1.0);
+        for (std::size_t p = 0; p < np; ++p) {
+          EXPECT_EQ(w[p], p >= s0 ? w_ref[p] : -1.0) << p;
+          EXPECT_EQ(r[p], store && p >= s0 ? r_ref[p] : -1.0) << p;
+        }
+      }
+      // stale: some i in [i0, i1) has x[i + B + 1] - x[i] below the radius
+      double closest = 1.0;
+      for (std::size_t i = i0; i < i1; ++i) closest = std::min(closest, x[i + B + 1] - x[i]);
+      std::vector<double> gx(n), w(np);
+      for (const double radius : {closest, std::nextafter(closest, 2.0)}) {
+        EXPECT_EQ(k->uniform_geometry(B, true, i0, i1, s0, x.data(), radius, inv_h.data(),
+                                      gx.data(), nullptr, w.data()),
+                  radius > closest ? 1 : 0);
       }
     }
-    // stale: some i in [i0, i1) has x[i + B + 1] - x[i] below the radius
-    double closest = 1.0;
-    for (std::size_t i = i0; i < i1; ++i) closest = std::min(closest, x[i + B + 1] - x[i]);
-    std::vector<double> gx(n), w(np);
-    for (const double radius : {closest, std::nextafter(closest, 2.0)}) {
-      EXPECT_EQ(k->uniform_geometry(B, true, i0, i1, s0, x.data(), radius, inv_h.data(),
-                                    gx.data(), nullptr, w.data()),
-                radius > closest ? 1 : 0);
-    }
   }
+  simd::set_isa(initial);
 }
 
 INSTANTIATE_TEST_SUITE_P(Sph, EveryKernel, ::testing::Values("cubic_spline", "wendland_c2"));

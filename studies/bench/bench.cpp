@@ -32,6 +32,7 @@
 
 #include "core/nvector_span.hpp"
 #include "core/run.hpp"
+#include "core/simd.hpp"
 #include "limiters/fct.hpp"
 #include "sph/neighbours.hpp"
 #include "studies/catalogue.hpp"
@@ -471,8 +472,8 @@ BENCHMARK(BM_MemoryFv)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecon
 
 // Google Benchmark's main, plus --fct_isa=baseline|avx2|avx2_reload|zen1|avx512 to time one
 // instruction-set variant of the FCT kernels (default: fct_kernel_isa's, fct.hpp; all give
-// the same bits), and the variant used in the JSON context (fct_kernel_isa), which the study
-// reports.
+// the same bits), and the variants used in the JSON context (fct_kernel_isa; simd_isa, the
+// widest of core/simd.hpp's dispatched loops), which the study reports.
 int main(int argc, char** argv) {
   std::vector<char*> args;
   const std::string flag = "--fct_isa=";
@@ -493,6 +494,7 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
   benchmark::AddCustomContext("fct_kernel_isa", limiters::fct_kernel_isa());
+  benchmark::AddCustomContext("simd_isa", simd::isa_name(simd::current_isa()));
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -159,6 +159,7 @@ def machine(context):
         "mhz": context.get("mhz_per_cpu", "?"),
         "load_avg": context.get("load_avg", []),
         "fct_isa": context.get("fct_kernel_isa", "?"),
+        "simd_isa": context.get("simd_isa", "?"),
     }
 
 
@@ -249,7 +250,8 @@ def main():
     w(f"- memory: {mach['memory']}; Linux {mach['kernel']}")
     w(f"- compiler: {mach['compiler']}, CMake Release (-O3, x86-64 baseline ISA; the FCT and "
       f"Zalesak chain kernels have AVX2 and AVX-512 variants chosen at run time, this run: "
-      f"{mach['fct_isa']}; the SPH kernel batch an AVX2 one)")
+      f"{mach['fct_isa']}; the loops dispatched by core/simd.hpp: {mach['simd_isa']}, the SPH "
+      "operator's own passes at most AVX2)")
     w(f"- date: {mach['date']}; load average at start: "
       f"{', '.join(f'{x:.2f}' for x in mach['load_avg'])}")
     w(f"- timing: {reps} repetitions of >= {min_time} s each, the minimum per iteration "
