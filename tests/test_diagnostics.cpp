@@ -9,6 +9,7 @@
 #include "core/diagnostics.hpp"
 #include "core/output.hpp"
 #include "core/run.hpp"
+#include "core/simd.hpp"
 
 using namespace fctlab;
 
@@ -115,23 +116,30 @@ TEST(Diagnostics, TotalVariationStaysWithinBodies) {
 }
 
 TEST(AllFinite, FindsEveryNonFiniteValueWhereverItIs) {
-  // The run loop's per-step test (core/run.cpp: two lanes at a time, then a scalar tail): every
-  // length around the lane width, every position, both infinities and both NaN signs.
+  // The run loop's per-step test (core/run.cpp: two lanes at a time and a scalar tail in
+  // SSE2, the exponent bits in wider vectors): every length around the lane widths, every
+  // position, both infinities and both NaN signs, on every instruction set the CPU has.
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
   const double finite[] = {0.0, -0.0, 1.0, -2.5e300, std::numeric_limits<double>::max(),
                            -std::numeric_limits<double>::max(),
                            std::numeric_limits<double>::denorm_min(), 1e-310};
-  for (std::size_t n = 0; n <= 11; ++n) {
-    std::vector<double> y(n);
-    for (std::size_t i = 0; i < n; ++i) y[i] = finite[i % std::size(finite)];
-    EXPECT_TRUE(all_finite(y)) << n;
-    for (std::size_t p = 0; p < n; ++p) {
-      for (const double bad : {kInf, -kInf, kNaN, -kNaN}) {
-        std::vector<double> z = y;
-        z[p] = bad;
-        EXPECT_FALSE(all_finite(z)) << "n = " << n << ", value " << bad << " at " << p;
+  const simd::Isa initial = simd::current_isa();
+  for (const simd::Isa isa : simd::supported_isas()) {  // each form (core/run.cpp)
+    simd::set_isa(isa);
+    SCOPED_TRACE(simd::isa_name(isa));
+    for (std::size_t n = 0; n <= 19; ++n) {
+      std::vector<double> y(n);
+      for (std::size_t i = 0; i < n; ++i) y[i] = finite[i % std::size(finite)];
+      EXPECT_TRUE(all_finite(y)) << n;
+      for (std::size_t p = 0; p < n; ++p) {
+        for (const double bad : {kInf, -kInf, kNaN, -kNaN}) {
+          std::vector<double> z = y;
+          z[p] = bad;
+          EXPECT_FALSE(all_finite(z)) << "n = " << n << ", value " << bad << " at " << p;
+        }
       }
     }
   }
+  simd::set_isa(initial);
 }
