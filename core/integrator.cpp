@@ -1,5 +1,7 @@
 #include "core/integrator.hpp"
 
+#include "core/simd.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -221,12 +223,24 @@ class Ssprk3 final : public FixedStepIntegrator {
     const std::size_t n = y_.size();
     f_.resize(n);
     std::vector<double>& y1 = y_old_;  // the stages y1, y2, then y^{n+1}; y^n after the swap
+    // The stage loops in the widest vectors the CPU has (core/simd.hpp; the same rounding on
+    // every variant): the last one's division made them compute-bound in the baseline's SSE2
+    // (BM_StepPairSsprk3 at N = 1e5 on the Zen 5 of 2026-12-17: 6.6-7.4 -> 5.8 ns per point).
+    double* __restrict a = y1.data();
+    const double* __restrict y = y_.data();
+    const double* __restrict f = f_.data();
     eval(t_, y_, f_);
-    for (std::size_t i = 0; i < n; ++i) y1[i] = y_[i] + dt * f_[i];
+    simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+      for (std::size_t i = 0; i < n; ++i) a[i] = y[i] + dt * f[i];
+    });
     eval(t_ + dt, y1, f_);
-    for (std::size_t i = 0; i < n; ++i) y1[i] = 0.75 * y_[i] + 0.25 * (y1[i] + dt * f_[i]);
+    simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+      for (std::size_t i = 0; i < n; ++i) a[i] = 0.75 * y[i] + 0.25 * (a[i] + dt * f[i]);
+    });
     eval(t_ + 0.5 * dt, y1, f_);
-    for (std::size_t i = 0; i < n; ++i) y1[i] = (y_[i] + 2.0 * (y1[i] + dt * f_[i])) / 3.0;
+    simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+      for (std::size_t i = 0; i < n; ++i) a[i] = (y[i] + 2.0 * (a[i] + dt * f[i])) / 3.0;
+    });
     y_.swap(y1);
   }
 
