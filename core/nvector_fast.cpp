@@ -13,6 +13,7 @@
 #include <string>
 
 #include "core/nvector_span.hpp"
+#include "core/simd.hpp"
 
 namespace fctlab::sundials {
 namespace {
@@ -166,8 +167,10 @@ void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   double* zd = wr(z, z == x || z == y);
   const double* xd = rd(x);
   const double* yd = rd(y);
+  simd::dispatch([&]() FCTLAB_SIMD_INLINE {  // the widest vectors (core/simd.hpp)
   // y <- a x + y, x <- b y + x (Vaxpy_Serial: its unit factors unscaled).
-  const auto axpy = [&](double c, const double* v, const double* w) {  // z = w + c v, z is w
+  // z = w + c v, z is w
+  const auto axpy = [&](double c, const double* v, const double* w) FCTLAB_SIMD_INLINE {
     if (c == 1.0) {
       for (idx i = 0; i < n; ++i) zd[i] = w[i] + v[i];
     } else if (c == -1.0) {
@@ -199,6 +202,7 @@ void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   } else {
     for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
   }
+  });
 }
 
 void constant(double c, N_Vector z) {
@@ -418,19 +422,21 @@ int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
     const double* x0 = x[0];
     const double* x1 = x[1];
     const double* x2 = x[2];
-    if (nvec == 3) {
-      for (idx j = 0; j < n; ++j) zd[j] = c0 * x0[j] + c1 * x1[j] + c2 * x2[j];
-    } else if (nvec == 4) {
-      const double c3 = c[3];
-      const double* x3 = x[3];
-      for (idx j = 0; j < n; ++j) zd[j] = c0 * x0[j] + c1 * x1[j] + c2 * x2[j] + c3 * x3[j];
-    } else {
-      const double c3 = c[3], c4 = c[4];
-      const double* x3 = x[3];
-      const double* x4 = x[4];
-      for (idx j = 0; j < n; ++j)
-        zd[j] = c0 * x0[j] + c1 * x1[j] + c2 * x2[j] + c3 * x3[j] + c4 * x4[j];
-    }
+    simd::dispatch([&]() FCTLAB_SIMD_INLINE {  // the widest vectors (core/simd.hpp)
+      if (nvec == 3) {
+        for (idx j = 0; j < n; ++j) zd[j] = c0 * x0[j] + c1 * x1[j] + c2 * x2[j];
+      } else if (nvec == 4) {
+        const double c3 = c[3];
+        const double* x3 = x[3];
+        for (idx j = 0; j < n; ++j) zd[j] = c0 * x0[j] + c1 * x1[j] + c2 * x2[j] + c3 * x3[j];
+      } else {
+        const double c3 = c[3], c4 = c[4];
+        const double* x3 = x[3];
+        const double* x4 = x[4];
+        for (idx j = 0; j < n; ++j)
+          zd[j] = c0 * x0[j] + c1 * x1[j] + c2 * x2[j] + c3 * x3[j] + c4 * x4[j];
+      }
+    });
     return 0;
   }
   constexpr idx kBlock = 256;  // keeps the partial sums of a block in L1

@@ -14,6 +14,8 @@
 #include <string>
 #include <utility>
 
+#include "core/simd.hpp"
+
 namespace fctlab::limiters {
 namespace {
 
@@ -1106,23 +1108,20 @@ constexpr std::pair<Isa, const char*> kIsas[] = {
 #define FCTLAB_FCT_X86 1
 #endif
 
+/// The instruction sets as core/simd.hpp detects them (the FCT variants' own dispatch: its
+/// zen1 and avx2_reload forms are choices within AVX2).
 bool isa_supported(Isa isa) {
-#ifdef FCTLAB_FCT_X86
   switch (isa) {
     case Isa::baseline:
       return true;
     case Isa::avx2:
     case Isa::avx2_reload:
     case Isa::zen1:
-      return __builtin_cpu_supports("avx2");
+      return simd::supported(simd::Isa::avx2);
     case Isa::avx512:
-      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-             __builtin_cpu_supports("avx512dq");
+      return simd::supported(simd::Isa::avx512);
   }
   return false;
-#else
-  return isa == Isa::baseline;
-#endif
 }
 
 /// The default variant: the widest the CPU has, except on Zen 1 (AMD family 17h, model 1:

@@ -19,10 +19,12 @@
 #include "core/run.hpp"
 #include "core/scene.hpp"
 #include "core/nvector_span.hpp"
+#include "core/simd.hpp"
 #include "studies/catalogue.hpp"
 #include "test_integrator_problems.hpp"
 
 namespace fs = fctlab::sundials;
+namespace simd = fctlab::simd;
 using fctlab::Integrator;
 using fctlab::StepObserver;
 using fctlab::testing::build;
@@ -45,7 +47,7 @@ fs::Context new_context() {
 /// deferred vector must hold the plain one's values. They are compared through a dot product
 /// with a fixed probe (a read that moves nothing, so the pending copies stay pending) and,
 /// every few operations, element by element through const_view (which materialises them).
-TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
+void random_operation_sequences_match_eager_copies() {
   const fs::Context ctx = new_context();
   ASSERT_NE(ctx, nullptr);
   constexpr sunindextype n = 37;
@@ -196,6 +198,17 @@ TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
   EXPECT_GT(after.skipped - before.skipped, 100);
   EXPECT_GT(after.made - before.made, 100);
   EXPECT_GT(after.swapped - before.swapped, 100);
+}
+
+TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
+  // On every vector width the operations are compiled for (core/simd.hpp).
+  const simd::Isa initial = simd::current_isa();
+  for (const simd::Isa isa : simd::supported_isas()) {
+    SCOPED_TRACE(simd::isa_name(isa));
+    simd::set_isa(isa);
+    random_operation_sequences_match_eager_copies();
+  }
+  simd::set_isa(initial);
 }
 
 TEST(DeferredVector, CopiesMoveDataOnlyWhenTheSourceChanges) {
@@ -391,7 +404,7 @@ bool same_value_bits(std::span<const double> a, std::span<const double> b) {
 /// in random sequences with aliasing, zeros, infinities and NaNs (divisions by zero) and
 /// SUNDIALS' special cases: vectors and scalar results must agree bit for bit after every
 /// operation (same_value_bits).
-TEST(ExactOps, EveryOperationGivesThePackagedBits) {
+void every_operation_gives_the_packaged_bits() {
   const fs::Context ctx = new_context();
   ASSERT_NE(ctx, nullptr);
   constexpr sunindextype n = 53;
@@ -534,6 +547,17 @@ TEST(ExactOps, EveryOperationGivesThePackagedBits) {
     }
   }
   EXPECT_GT(scalars, 5000);
+}
+
+TEST(ExactOps, EveryOperationGivesThePackagedBits) {
+  // On every vector width the operations are compiled for (core/simd.hpp).
+  const simd::Isa initial = simd::current_isa();
+  for (const simd::Isa isa : simd::supported_isas()) {
+    SCOPED_TRACE(simd::isa_name(isa));
+    simd::set_isa(isa);
+    every_operation_gives_the_packaged_bits();
+  }
+  simd::set_isa(initial);
 }
 
 /// The final state of a small FD flyer run (its whole state vector) with `integrator`.
