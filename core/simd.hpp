@@ -38,6 +38,21 @@ void set_isa(Isa isa);
 /// Every instruction set this CPU supports, narrowest first.
 std::vector<Isa> supported_isas();
 
+/// f(isa) with dispatch() forced to each supported instruction set in turn, narrowest first;
+/// the choice before the call is restored afterwards, also when f throws (tests comparing
+/// the variants).
+template <class F>
+void for_each_isa(F f) {
+  struct Restore {
+    Isa isa;
+    ~Restore() { set_isa(isa); }
+  } restore{current_isa()};
+  for (const Isa isa : supported_isas()) {
+    set_isa(isa);
+    f(isa);
+  }
+}
+
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #define FCTLAB_SIMD_X86 1
 template <class F>

@@ -124,9 +124,7 @@ TEST(AllFinite, FindsEveryNonFiniteValueWhereverItIs) {
   const double finite[] = {0.0, -0.0, 1.0, -2.5e300, std::numeric_limits<double>::max(),
                            -std::numeric_limits<double>::max(),
                            std::numeric_limits<double>::denorm_min(), 1e-310};
-  const simd::Isa initial = simd::current_isa();
-  for (const simd::Isa isa : simd::supported_isas()) {  // each form (core/run.cpp)
-    simd::set_isa(isa);
+  simd::for_each_isa([&](simd::Isa isa) {  // each form (core/run.cpp)
     SCOPED_TRACE(simd::isa_name(isa));
     for (std::size_t n = 0; n <= 19; ++n) {
       std::vector<double> y(n);
@@ -140,6 +138,5 @@ TEST(AllFinite, FindsEveryNonFiniteValueWhereverItIs) {
         }
       }
     }
-  }
-  simd::set_isa(initial);
+  });
 }

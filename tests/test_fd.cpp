@@ -296,9 +296,7 @@ TEST(FdOperator, VectorisedViscousStepLimitIsTheScalarMinimumBitwise) {
         }
         expected = std::min(expected, dt);
       }
-      const simd::Isa initial = simd::current_isa();
-      for (const simd::Isa isa : simd::supported_isas()) {  // every vector width (core/simd.hpp)
-        simd::set_isa(isa);
+      simd::for_each_isa([&](simd::Isa isa) {  // every vector width (core/simd.hpp)
         const double got = r.d->max_stable_dt(y);
         EXPECT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(expected))
             << testing::PrintToString(sets) << " trial " << trial << " " << simd::isa_name(isa)
@@ -306,8 +304,7 @@ TEST(FdOperator, VectorisedViscousStepLimitIsTheScalarMinimumBitwise) {
         if (trial == 2) {
           EXPECT_EQ(got, g.courant_one_dt());
         }
-      }
-      simd::set_isa(initial);
+      });
     }
   }
 }

@@ -202,13 +202,10 @@ void random_operation_sequences_match_eager_copies() {
 
 TEST(DeferredVector, RandomOperationSequencesMatchEagerCopies) {
   // On every vector width the operations are compiled for (core/simd.hpp).
-  const simd::Isa initial = simd::current_isa();
-  for (const simd::Isa isa : simd::supported_isas()) {
+  simd::for_each_isa([](simd::Isa isa) {
     SCOPED_TRACE(simd::isa_name(isa));
-    simd::set_isa(isa);
     random_operation_sequences_match_eager_copies();
-  }
-  simd::set_isa(initial);
+  });
 }
 
 TEST(DeferredVector, CopiesMoveDataOnlyWhenTheSourceChanges) {
@@ -551,13 +548,10 @@ void every_operation_gives_the_packaged_bits() {
 
 TEST(ExactOps, EveryOperationGivesThePackagedBits) {
   // On every vector width the operations are compiled for (core/simd.hpp).
-  const simd::Isa initial = simd::current_isa();
-  for (const simd::Isa isa : simd::supported_isas()) {
+  simd::for_each_isa([](simd::Isa isa) {
     SCOPED_TRACE(simd::isa_name(isa));
-    simd::set_isa(isa);
     every_operation_gives_the_packaged_bits();
-  }
-  simd::set_isa(initial);
+  });
 }
 
 /// The final state of a small FD flyer run (its whole state vector) with `integrator`.

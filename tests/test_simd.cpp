@@ -31,6 +31,20 @@ TEST(Simd, ChoosesTheWidestAndCanBeForcedToEverySupportedOne) {
   simd::set_isa(initial);
 }
 
+TEST(Simd, ForEachIsaVisitsEverySupportedOneAndRestoresTheChoice) {
+  const simd::Isa initial = simd::current_isa();
+  std::vector<simd::Isa> seen;
+  simd::for_each_isa([&](simd::Isa isa) {
+    EXPECT_EQ(simd::current_isa(), isa);
+    seen.push_back(isa);
+  });
+  EXPECT_EQ(seen, simd::supported_isas());
+  EXPECT_EQ(simd::current_isa(), initial);
+  EXPECT_THROW(simd::for_each_isa([](simd::Isa) { throw std::runtime_error("stop"); }),
+               std::runtime_error);
+  EXPECT_EQ(simd::current_isa(), initial);  // restored when f throws
+}
+
 TEST(Simd, DispatchedLoopsGiveTheBaselineBitsAndReturnTheirValue) {
   // A division, a square root, products and sums in a dispatched loop: bitwise the baseline's
   // on every variant (no contraction into fused multiply-adds: -ffp-contract=off), for

@@ -344,7 +344,6 @@ TEST(Sph, EveryInstructionSetGivesTheSameBits) {
   const auto same = [](std::span<const double> a, std::span<const double> b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
   };
-  const simd::Isa initial = simd::current_isa();
   for (const std::vector<std::string>& o :
        {std::vector<std::string>{}, {"method.sph.gradient_correction=true"},
         {"method.stabilisation=fct", "method.spacing=0.25e-3", "method.sph.h_over_dx=1.9"},
@@ -352,9 +351,8 @@ TEST(Sph, EveryInstructionSetGivesTheSameBits) {
         {"method.stabilisation=viscosity"}}) {
     SCOPED_TRACE(o.empty() ? std::string("pure") : o.front() + (o.size() > 1 ? " ..." : ""));
     std::vector<double> y_ref, f_ref;
-    for (const simd::Isa isa : simd::supported_isas()) {
+    simd::for_each_isa([&](simd::Isa isa) {
       SCOPED_TRACE(simd::isa_name(isa));
-      simd::set_isa(isa);
       auto run = build(o);
       run->integrator->advance_to(6e-6, nullptr);
       const std::vector<double> y(run->integrator->state().begin(),
@@ -364,13 +362,12 @@ TEST(Sph, EveryInstructionSetGivesTheSameBits) {
       if (y_ref.empty()) {
         y_ref = y;
         f_ref = f;
-        continue;
+        return;
       }
       EXPECT_TRUE(same(y, y_ref));
       EXPECT_TRUE(same(f, f_ref));
-    }
+    });
   }
-  simd::set_isa(initial);
 }
 
 TEST(Sph, InteriorStalenessTestOfUniformRunsMatchesTheList) {

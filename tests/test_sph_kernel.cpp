@@ -94,14 +94,11 @@ TEST_P(EveryKernel, BatchEqualsScalar) {
     h.push_back(1e-4 * (1 + 0.01 * i));
     inv_h.push_back(1.0 / h.back());
   }
-  const simd::Isa initial = simd::current_isa();
-  for (const simd::Isa isa : simd::supported_isas()) {  // every vector width (core/simd.hpp)
-    simd::set_isa(isa);
+  simd::for_each_isa([&](simd::Isa isa) {  // every vector width (core/simd.hpp)
     std::fill(out.begin(), out.end(), -1.0);
     k->dW_batch(r, inv_h, out);  // takes 1 / h
     for (int i = 0; i < 50; ++i) EXPECT_EQ(out[i], k->dW(r[i], h[i])) << simd::isa_name(isa);
-  }
-  simd::set_isa(initial);
+  });
 }
 
 TEST_P(EveryKernel, UniformGeometryEqualsTheDistancesAndTheBatch) {
@@ -110,10 +107,8 @@ TEST_P(EveryKernel, UniformGeometryEqualsTheDistancesAndTheBatch) {
   // the staleness test, for every band width, with and without storing r; particles on an
   // irregular lattice (spacing 1e-4 m +- 30 %), i0 > 0 and s0 > 0 as inside an operator.
   const auto k = make_kernel(GetParam());
-  const simd::Isa initial = simd::current_isa();
-  for (const simd::Isa isa : simd::supported_isas()) {  // every vector width (core/simd.hpp)
+  simd::for_each_isa([&](simd::Isa isa) {  // every vector width (core/simd.hpp)
     SCOPED_TRACE(simd::isa_name(isa));
-    simd::set_isa(isa);
     const std::size_t n = 80, i0 = 5, i1 = 60, s0 = 7;
     std::vector<double> x(n);
     for (std::size_t i = 1; i < n; ++i) x[i] = x[i - 1] + 1e-4 * (1.0 + 0.3 * std::sin(1.7 * static_cast<double>(i)));
@@ -149,8 +144,7 @@ TEST_P(EveryKernel, UniformGeometryEqualsTheDistancesAndTheBatch) {
                   radius > closest ? 1 : 0);
       }
     }
-  }
-  simd::set_isa(initial);
+  });
 }
 
 INSTANTIATE_TEST_SUITE_P(Sph, EveryKernel, ::testing::Values("cubic_spline", "wendland_c2"));
