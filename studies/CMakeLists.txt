@@ -16,7 +16,7 @@ add_custom_command(
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plots/profiles.py
           ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "embedding plots/profiles.py")
-add_executable(fctlab main.cpp ${CMAKE_CURRENT_BINARY_DIR}/profiles_plot_script.cpp)
+add_executable(fctlab main.cpp aligned_new.cpp ${CMAKE_CURRENT_BINARY_DIR}/profiles_plot_script.cpp)
 target_link_libraries(fctlab PRIVATE fctlab_studies CLI11::CLI11 fctlab_warnings)
 
 # Google Benchmark kernels (issue 6): <build dir>/fctlab_bench

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "core/aligned_heap.hpp"
 #include "core/nvector_span.hpp"
 #include "core/run.hpp"
 #include "core/simd.hpp"
@@ -37,7 +38,8 @@
 #include "sph/neighbours.hpp"
 #include "studies/catalogue.hpp"
 
-// ---- heap accounting for BM_Memory* (replaceable global operator new) --------------------
+// ---- heap accounting for BM_Memory* (replaceable global operator new; its blocks aligned as
+// the fctlab executable's, core/aligned_heap.hpp) ------------------------------------------
 // Live bytes are counted with malloc_usable_size (what the allocator really reserves), so
 // sized and unsized deletes agree. Two relaxed atomics per allocation: nothing in a timed loop
 // allocates (tests/test_no_alloc.cpp), so the benchmarks do not see them.
@@ -54,8 +56,7 @@ void count_alloc(void* p) {
 }
 }  // namespace
 void* operator new(std::size_t n) {
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (!p) throw std::bad_alloc();
+  void* p = fctlab::heap_allocate(n);  // large blocks 64-byte aligned, as in fctlab
   count_alloc(p);
   return p;
 }
