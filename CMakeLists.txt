@@ -38,7 +38,8 @@ find_package(fmt REQUIRED)
 # variant gives bitwise the same numbers (the tests compare them). -fno-math-errno: std::sqrt
 # need not set errno (never read), so that loops taking square roots vectorise;
 # -fno-trapping-math: GCC may compute both sides of a select (a vector blend) since no code
-# here reads the floating-point exception flags or traps on them. Neither changes a value.
+# here reads the floating-point exception flags or traps on them. None of the three changes
+# a value.
 add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 add_library(fctlab_warnings INTERFACE)
 target_compile_options(fctlab_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
