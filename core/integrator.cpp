@@ -1,7 +1,5 @@
 #include "core/integrator.hpp"
 
-#include "core/simd.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +10,7 @@
 #include "core/integrators_arkode.hpp"
 #include "core/integrators_cvode.hpp"
 #include "core/integrators_petsc.hpp"
+#include "core/simd.hpp"
 
 namespace fctlab {
 

@@ -168,40 +168,39 @@ void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   const double* xd = rd(x);
   const double* yd = rd(y);
   simd::dispatch([&]() FCTLAB_SIMD_INLINE {  // the widest vectors (core/simd.hpp)
-  // y <- a x + y, x <- b y + x (Vaxpy_Serial: its unit factors unscaled).
-  // z = w + c v, z is w
-  const auto axpy = [&](double c, const double* v, const double* w) FCTLAB_SIMD_INLINE {
-    if (c == 1.0) {
-      for (idx i = 0; i < n; ++i) zd[i] = w[i] + v[i];
-    } else if (c == -1.0) {
-      for (idx i = 0; i < n; ++i) zd[i] = w[i] - v[i];
+    // y <- a x + y, x <- b y + x (Vaxpy_Serial: its unit factors unscaled): z = w + c v, z is w.
+    const auto axpy = [&](double c, const double* v, const double* w) FCTLAB_SIMD_INLINE {
+      if (c == 1.0) {
+        for (idx i = 0; i < n; ++i) zd[i] = w[i] + v[i];
+      } else if (c == -1.0) {
+        for (idx i = 0; i < n; ++i) zd[i] = w[i] - v[i];
+      } else {
+        for (idx i = 0; i < n; ++i) zd[i] = w[i] + c * v[i];
+      }
+    };
+    if (b == 1.0 && z == y) return axpy(a, xd, yd);
+    if (a == 1.0 && z == x) return axpy(b, yd, xd);
+    if (a == 1.0 && b == 1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
+    } else if (a == 1.0 && b == -1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = xd[i] - yd[i];
+    } else if (a == -1.0 && b == 1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = yd[i] - xd[i];
+    } else if (a == 1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] + xd[i];
+    } else if (b == 1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + yd[i];
+    } else if (a == -1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] - xd[i];
+    } else if (b == -1.0) {
+      for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] - yd[i];
+    } else if (a == b) {
+      for (idx i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
+    } else if (a == -b) {
+      for (idx i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
     } else {
-      for (idx i = 0; i < n; ++i) zd[i] = w[i] + c * v[i];
+      for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
     }
-  };
-  if (b == 1.0 && z == y) return axpy(a, xd, yd);
-  if (a == 1.0 && z == x) return axpy(b, yd, xd);
-  if (a == 1.0 && b == 1.0) {
-    for (idx i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
-  } else if (a == 1.0 && b == -1.0) {
-    for (idx i = 0; i < n; ++i) zd[i] = xd[i] - yd[i];
-  } else if (a == -1.0 && b == 1.0) {
-    for (idx i = 0; i < n; ++i) zd[i] = yd[i] - xd[i];
-  } else if (a == 1.0) {
-    for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] + xd[i];
-  } else if (b == 1.0) {
-    for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + yd[i];
-  } else if (a == -1.0) {
-    for (idx i = 0; i < n; ++i) zd[i] = b * yd[i] - xd[i];
-  } else if (b == -1.0) {
-    for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] - yd[i];
-  } else if (a == b) {
-    for (idx i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
-  } else if (a == -b) {
-    for (idx i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
-  } else {
-    for (idx i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
-  }
   });
 }
 

@@ -77,10 +77,6 @@ struct ExactTracker {
 /// The most steps a run may take (RunObserver's crawl test, check_step_budget).
 constexpr double kMaxSteps = 1e9;
 
-}  // namespace
-
-namespace {
-
 /// all_finite in the baseline's SSE2: v - v == 0 holds for every finite v and fails for an
 /// infinity (inf - inf is NaN) and a NaN, exactly where std::isfinite fails; a quiet
 /// comparison, two values at a time in a GCC vector of the SSE2 width (wider generic vectors

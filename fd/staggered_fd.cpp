@@ -291,9 +291,10 @@ void StaggeredFd::tolerance_scales(std::span<const double>, std::span<double> sc
 /// min(init, f(j) over all cells j), f(j, xl, vl) reading cell j's left node's position and
 /// velocity as xl[j], vl[j] (over the contiguous cell runs). By blocks: f into a buffer (a
 /// plain loop over contiguous arrays, which GCC vectorises, divisions and square roots
-/// included, in the widest vectors the CPU has: core/simd.hpp), then the buffer's minimum in four accumulators of two lanes (GCC vectors of the
-/// baseline's SSE2 width; GCC does not vectorise a min reduction of doubles itself without
-/// -ffinite-math-only, minpd differing from std::min on NaN). Each lane is updated as
+/// included, in the widest vectors the CPU has: core/simd.hpp), then the buffer's minimum in
+/// four accumulators of two lanes (GCC vectors of the baseline's SSE2 width; GCC does not
+/// vectorise a min reduction of doubles itself without -ffinite-math-only, minpd differing
+/// from std::min on NaN). Each lane is updated as
 /// std::min(m, d) = d < m ? d : m, which skips a NaN d as the sequential std::min loop did,
 /// and a minimum does not depend on the order of its operands: the result is bitwise that
 /// loop's (tests/test_fd.cpp).
@@ -325,7 +326,9 @@ double StaggeredFd::min_over_cells(std::span<const double> y, double init, F f) 
       for (; k < len; ++k) tail = buf[k] < tail ? buf[k] : tail;
     }
   }
-  for (const Lanes& a : m) tail = std::min(tail, std::min(static_cast<double>(a[0]), static_cast<double>(a[1])));
+  for (const Lanes& a : m) {
+    tail = std::min(tail, std::min(static_cast<double>(a[0]), static_cast<double>(a[1])));
+  }
   return tail;
 }
 
@@ -338,7 +341,8 @@ double StaggeredFd::max_stable_dt(std::span<const double> y) const {
   const double* dX = grid_.cell_dX.data();
   const double* c = grid_.cell_c.data();
   return min_over_cells(y, grid_.courant_one_dt(),
-                        [&](std::size_t j, const double* xl, const double* vl) FCTLAB_SIMD_INLINE {
+                        [&](std::size_t j, const double* xl,
+                            const double* vl) FCTLAB_SIMD_INLINE {
                           const double rho_ratio = dX[j] / (xl[j + 1] - xl[j]);  // rho / rho0
                           return visc.stable_dt(dX[j], c[j], rho_ratio, vl[j + 1] - vl[j]);
                         });

@@ -387,8 +387,8 @@ namespace {
 
 /// The loops below run in AVX2 where the CPU has it (core/simd.hpp), and no wider: in
 /// AVX-512 the fused pass measured slower at N >= 1e5 on the Zen 5 of 2026-12-17 (BM_SphRhs
-/// 3.2 -> 4.5-5.3 ns per particle at 1e5; its many streams of unaligned 64-byte accesses),
-/// faster only at 1e3 (3.2 -> 2.5-3.0).
+/// 3.2 -> 4.5-5.3 ns per particle at 1e5; also with every array on a 64-byte line, so not
+/// for split loads: studies/bench/notes.md), faster only at 1e3 (3.2 -> 2.5-3.0).
 constexpr simd::Isa kSphIsa = simd::Isa::avx2;
 
 /// One pass over particles [i0, i1): the staleness test of NeighbourList::stale on the same
