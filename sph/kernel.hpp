@@ -47,9 +47,11 @@ class Kernel {
   /// r is not null, and with check the neighbour list's staleness test of the run: 1 if
   /// x[i + width + 1] - x[i] < radius for some i, else 0. One pass, where the separate
   /// distance pass and batch wrote the distances and read them back (32 B per particle at
-  /// h = 1.2 dx; studies/bench/notes.md).
-  virtual int uniform_geometry(std::size_t width, bool check, std::size_t i0, std::size_t i1,
-                               std::size_t s0, const double* x, double radius,
+  /// h = 1.2 dx; studies/bench/notes.md). With same_h every pair of the run has the inverse
+  /// smoothing length inv_h[s0] (the caller checked), which is then read once instead of per
+  /// pair (the same numbers; B x 8 B per particle less to read).
+  virtual int uniform_geometry(std::size_t width, bool check, bool same_h, std::size_t i0,
+                               std::size_t i1, std::size_t s0, const double* x, double radius,
                                const double* inv_h, double* gx, double* r,
                                double* out) const = 0;
 };
@@ -93,22 +95,27 @@ class ShapeKernel : public Kernel {
       }
     });
   }
-  int uniform_geometry(std::size_t width, bool check, std::size_t i0, std::size_t i1,
-                       std::size_t s0, const double* x, double radius, const double* inv_h,
-                       double* gx, double* r, double* out) const override {
-    const auto pick = [&]<std::size_t B>() {
+  int uniform_geometry(std::size_t width, bool check, bool same_h, std::size_t i0,
+                       std::size_t i1, std::size_t s0, const double* x, double radius,
+                       const double* inv_h, double* gx, double* r, double* out) const override {
+    const auto pick = [&]<std::size_t B, bool kSameH>() {
       if (check) {
-        return r != nullptr ? geometry<B, true, true>(i0, i1, s0, x, radius, inv_h, gx, r, out)
-                            : geometry<B, true, false>(i0, i1, s0, x, radius, inv_h, gx, r, out);
+        return r != nullptr
+                   ? geometry<B, true, true, kSameH>(i0, i1, s0, x, radius, inv_h, gx, r, out)
+                   : geometry<B, true, false, kSameH>(i0, i1, s0, x, radius, inv_h, gx, r, out);
       }
-      return r != nullptr ? geometry<B, false, true>(i0, i1, s0, x, radius, inv_h, gx, r, out)
-                          : geometry<B, false, false>(i0, i1, s0, x, radius, inv_h, gx, r, out);
+      return r != nullptr
+                 ? geometry<B, false, true, kSameH>(i0, i1, s0, x, radius, inv_h, gx, r, out)
+                 : geometry<B, false, false, kSameH>(i0, i1, s0, x, radius, inv_h, gx, r, out);
+    };
+    const auto pick_h = [&]<std::size_t B>() {
+      return same_h ? pick.template operator()<B, true>() : pick.template operator()<B, false>();
     };
     switch (width) {
-      case 1: return pick.template operator()<1>();
-      case 2: return pick.template operator()<2>();
-      case 3: return pick.template operator()<3>();
-      default: return pick.template operator()<4>();
+      case 1: return pick_h.template operator()<1>();
+      case 2: return pick_h.template operator()<2>();
+      case 3: return pick_h.template operator()<3>();
+      default: return pick_h.template operator()<4>();
     }
   }
 
@@ -118,10 +125,12 @@ class ShapeKernel : public Kernel {
   /// gather with scalar loads: a quarter of the right-hand side at N = 1e3 on a Zen 1). In
   /// AVX-512 where the CPU has it: BM_SphRhs 3.8 -> 3.0 ns per particle at N = 1e3, 4.3 ->
   /// 3.9 at 1e5 on the Zen 5 of 2026-12-17 (alternating runs against the AVX2 build).
-  template <std::size_t B, bool kCheck, bool kStoreR>
+  template <std::size_t B, bool kCheck, bool kStoreR, bool kSameH>
   static int geometry(std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict x,
                       double radius, const double* __restrict ip, double* __restrict gx,
                       double* __restrict rp, double* __restrict op) {
+    if (i1 <= i0) return 0;
+    const double ih = ip[s0];  // kSameH: the run's one 1/h (1/m)
     return simd::dispatch([&]() FCTLAB_SIMD_INLINE {
       int stale = 0;
       for (std::size_t i = i0; i < i1; ++i) {
@@ -133,12 +142,13 @@ class ShapeKernel : public Kernel {
           const std::size_t p = S + d - 1;
           const double rr = x[i + d] - x[i];  // m
           if constexpr (kStoreR) rp[p] = rr;
-          const double q = rr * ip[p];  // as dW_batch
-          const double dw = Shape::adf_select(q) * (ip[p] * ip[p]);
+          const double iph = kSameH ? ih : ip[p];
+          const double q = rr * iph;  // as dW_batch
+          const double dw = Shape::adf_select(q) * (iph * iph);
           op[p] = q < support ? dw : 0.0;
         }
       }
-      (void)radius, (void)rp;
+      (void)radius, (void)rp, (void)ih;
       return stale;
     });
   }

@@ -341,6 +341,19 @@ void SphDiscretisation::rebuild_active() {
     }
   }
   close_run(n_);
+  // Per run: is 1/h one value over its pairs, are M and rho0 one value over its particles?
+  // (Within a body of one material and spacing, yes: the geometry then reads 16 B and the
+  // fused pass 16 B per particle less at h = 1.2 dx; the same numbers either way. The masses
+  // rho0 (hi - lo) of the Voronoi cells differ in their last bits: read per particle.)
+  const auto same = [](const std::vector<double>& a, std::size_t lo, std::size_t hi) {
+    return std::all_of(a.begin() + static_cast<std::ptrdiff_t>(lo),
+                       a.begin() + static_cast<std::ptrdiff_t>(hi),
+                       [v = a[lo]](double x) { return x == v; });
+  };
+  for (UniformRun& run : uniform_runs_) {
+    run.same_h = same(active_inv_h_, active_start_[run.begin], active_start_[run.end]);
+    run.same_material = same(p_.modulus, run.begin, run.end) && same(p_.rho0, run.begin, run.end);
+  }
 }
 
 std::size_t SphDiscretisation::fused_particle_count() const {
@@ -618,11 +631,12 @@ struct Derivatives {
 ///   kick   dv/dt = L grad / rho (difference form, paper eq. 3) or grad (symmetric), + the
 ///          viscous acceleration;
 ///   drift  dx/dt = v, dsigma/dt = M (rho0/rho) dv/dx, drho/dt = -rho dv/dx, dv/dx = L grad_v.
+/// Mi and r0i are particle i's modulus (Pa) and reference density (kg/m^3).
 template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
 [[gnu::always_inline]] inline void derivatives_at(
     std::size_t i, double gri, double gvi, const double* av,
     const double* L, const double* vp, const double* rh,
-    const double* M, const double* r0, double* dx,
+    double Mi, double r0i, double* dx,
     double* dv, double* ds, double* dr) {
   const double Li = kCorrected ? L[i] : 1.0;
   // 1 / rho_i (m^3/kg), one division for both uses (two were an eighth of the right-hand
@@ -636,10 +650,10 @@ template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDri
   if constexpr (kDrift) {
     const double dvdx = Li * gvi;              // 1/s
     dx[i] = vp[i];                             // m/s
-    ds[i] = M[i] * (r0[i] * inv_rho) * dvdx;   // Pa/s
+    ds[i] = Mi * (r0i * inv_rho) * dvdx;       // Pa/s
     dr[i] = -rh[i] * dvdx;                     // kg/(m^3 s)
   }
-  (void)gri, (void)gvi, (void)av, (void)L, (void)vp, (void)M, (void)r0;
+  (void)gri, (void)gvi, (void)av, (void)L, (void)vp, (void)Mi, (void)r0i;
   (void)dx, (void)dv, (void)ds, (void)dr;
 }
 /// Particles [i0, i1).
@@ -652,7 +666,8 @@ template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDri
     double* __restrict dr) {
   for (std::size_t i = i0; i < i1; ++i) {
     derivatives_at<kSymmetric, kCorrected, kViscous, kKick, kDrift>(
-        i, kKick ? gr[i] : 0.0, kDrift ? gv[i] : 0.0, av, L, vp, rh, M, r0, dx, dv, ds, dr);
+        i, kKick ? gr[i] : 0.0, kDrift ? gv[i] : 0.0, av, L, vp, rh, kDrift ? M[i] : 0.0,
+        kDrift ? r0[i] : 0.0, dx, dv, ds, dr);
   }
 }
 template <bool kSymmetric, bool kCorrected, bool kViscous, bool kKick, bool kDrift>
@@ -672,13 +687,16 @@ void derivatives(const Derivatives& d, std::size_t i0, std::size_t i1) {
 /// the three passes volumes, pair_sums_uniform and derivatives: bitwise the same numbers
 /// (tests/test_sph.cpp compares them), without V, grad and grad_v going through memory (at
 /// N = 1e5 the arrays of those passes outgrow the 8 MiB L3 of the Zen 1 bench machine).
-template <std::size_t B, bool kKick, bool kDrift>
+/// kSame (UniformRun::same_material): M and rho0 are read once, as M[i0] and r0[i0], the
+/// values they have at every particle of the run (the same numbers).
+template <std::size_t B, bool kKick, bool kDrift, bool kSame>
 [[gnu::always_inline]] inline void fused_uniform_body(
     std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
     const double* __restrict m, const double* __restrict rh, const double* __restrict sp,
     const double* __restrict vp, const double* __restrict M, const double* __restrict r0,
     double* __restrict dx, double* __restrict dv, double* __restrict ds, double* __restrict dr,
     double* __restrict scratch) {
+  const double M0 = M[i0], r00 = r0[i0];  // Pa, kg/m^3 (kSame)
   for (std::size_t b0 = i0; b0 < i1; b0 += kFuseBlock) {
     const std::size_t b1 = std::min(b0 + kFuseBlock, i1), shift = b0 - B;
     for (std::size_t k = shift; k < b1 + B; ++k) scratch[k - shift] = m[k] / rh[k];  // m
@@ -686,18 +704,20 @@ template <std::size_t B, bool kKick, bool kDrift>
       double gi, di;
       uniform_sums_at<B, kKick, kDrift>(i, s0 + B * (i - i0), pw, scratch, shift, sp, vp, gi,
                                         di);
-      derivatives_at<false, false, false, kKick, kDrift>(i, gi, di, nullptr, nullptr, vp, rh, M,
-                                                         r0, dx, dv, ds, dr);
+      derivatives_at<false, false, false, kKick, kDrift>(
+          i, gi, di, nullptr, nullptr, vp, rh, kSame ? M0 : M[i], kSame ? r00 : r0[i], dx, dv,
+          ds, dr);
     }
   }
+  (void)M0, (void)r00;
 }
-template <std::size_t B, bool kKick, bool kDrift>
+template <std::size_t B, bool kKick, bool kDrift, bool kSame>
 void fused_uniform(std::size_t i0, std::size_t i1, const PairSums& p, const Derivatives& d,
                    double* scratch) {
   const std::size_t s0 = p.start[i0];
   simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
-    fused_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0,
-                                         d.dx, d.dv, d.ds, d.drho, scratch);
+    fused_uniform_body<B, kKick, kDrift, kSame>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M,
+                                                d.rho0, d.dx, d.dv, d.ds, d.drho, scratch);
   });
 }
 
@@ -719,8 +739,10 @@ double pair_sums(const PairSums& p, std::span<const UniformRun> runs,
     return general(0, p.n);
   } else {
     const auto uniform = [&]<std::size_t B>(const UniformRun& run) {
-      if (!kCorrected && d != nullptr && run.fused) {
-        fused_uniform<B, kKick, kDrift>(run.begin, run.end, p, *d, scratch);
+      if (!kCorrected && d != nullptr && run.fused && run.same_material) {
+        fused_uniform<B, kKick, kDrift, true>(run.begin, run.end, p, *d, scratch);
+      } else if (!kCorrected && d != nullptr && run.fused) {
+        fused_uniform<B, kKick, kDrift, false>(run.begin, run.end, p, *d, scratch);
       } else {
         pair_sums_uniform<B, kKick, kDrift>(run.begin, run.end, p);
       }
@@ -767,7 +789,7 @@ void SphDiscretisation::update_geometry(std::span<const double> x) {
     std::size_t i = 0;
     for (const UniformRun& run : uniform_runs_) {
       stale |= geometry_general<kCheck>(i, run.begin, n, xp, ends, radius, start, gx, r);
-      stale |= kernel_->uniform_geometry(run.width, kCheck, run.begin, run.end,
+      stale |= kernel_->uniform_geometry(run.width, kCheck, run.same_h, run.begin, run.end,
                                          start[run.begin], xp, radius, active_inv_h_.data(), gx,
                                          store_pair_r_ ? r : nullptr, pair_dw_.data());
       i = run.end;

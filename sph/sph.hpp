@@ -77,6 +77,10 @@ struct SphOptions {
 struct UniformRun {
   std::uint32_t begin = 0, end = 0, width = 0;
   bool fused = false;
+  /// Every pair of the run has the same 1/h (the geometry reads it once, not per pair).
+  bool same_h = false;
+  /// One modulus and one rho0 over the run (the fused pass reads them once, not per particle).
+  bool same_material = false;
 };
 
 class SphDiscretisation final : public Discretisation {

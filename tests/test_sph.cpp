@@ -338,6 +338,57 @@ TEST(Sph, UniformRunLoopsGiveTheBitsOfTheGeneralLoop) {
   }
 }
 
+TEST(Sph, UniformRunsReadOneMaterialAndOneHOnlyWhereTheyAreOne) {
+  // A uniform run reads M, rho0 (fused pass) and 1/h (geometry) once when they are one value
+  // over the run (UniformRun::same_material, same_h). Across a bonded interface of two
+  // materials whose spacings differ (dx 2e-4 against 1.995e-4 m) a run keeps its band but
+  // not its material nor its h_ij: there each particle's own values must be read, and the
+  // right-hand sides and runs must stay bitwise those of the general loop.
+  const std::string scene = R"(scene: bonded_pair
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  alu:   {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: a, material: steel, from: -0.02, to: 0.0, velocity: 20}
+  - {name: b, material: alu, from: 0.0, to: 0.02}
+interfaces: bonded
+output: {times: [5e-6]}
+method: {discretisation: sph, spacing: 2e-4}
+)";
+  const auto same = [](std::span<const double> a, std::span<const double> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  };
+  for (const std::string length : {std::string("0.02"), std::string("0.02015")}) {  // dx same, not
+    SCOPED_TRACE(length);
+    auto fast = build({"bodies.1.to=" + length}, scene);
+    auto general = build({"bodies.1.to=" + length}, scene);
+    general->sph->set_uniform_runs(false);
+    const auto& p = fast->sph->particles();
+    const std::size_t interface = p.bodies[1].first;
+    bool crossing = false;
+    for (const sph::UniformRun& run : fast->sph->uniform_runs()) {
+      const bool crosses = run.begin < interface && run.end > interface;
+      crossing = crossing || crosses;
+      EXPECT_EQ(run.same_material, !crosses) << run.begin << " .. " << run.end;
+      // 1/h_ij is one value over a run within one body; across bodies of different dx not
+      EXPECT_EQ(run.same_h, !crosses || p.h[0] == p.h[p.size() - 1])
+          << run.begin << " .. " << run.end;
+    }
+    EXPECT_TRUE(crossing);  // the interface lies inside a run, which is what is tested
+    EXPECT_GT(fast->sph->fused_particle_count(), p.size() / 2);
+    std::vector<double> y(fast->d->size()), f1(y.size()), f2(y.size());
+    for (const double t : {2e-6, 5e-6}) {
+      fast->integrator->advance_to(t, nullptr);
+      general->integrator->advance_to(t, nullptr);
+      EXPECT_TRUE(same(fast->integrator->state(), general->integrator->state()));
+      std::copy(fast->integrator->state().begin(), fast->integrator->state().end(), y.begin());
+      fast->d->rhs(t, y, f1);
+      general->d->rhs(t, y, f2);
+      EXPECT_TRUE(same(f1, f2));
+    }
+  }
+}
+
 TEST(Sph, EveryInstructionSetGivesTheSameBits) {
   // The vectorised loops (core/simd.hpp: baseline, AVX2, AVX-512 where the CPU has them) must
   // give bitwise the same right-hand sides and whole runs, for the forms whose loops differ.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -104,7 +105,8 @@ TEST_P(EveryKernel, BatchEqualsScalar) {
 TEST_P(EveryKernel, UniformGeometryEqualsTheDistancesAndTheBatch) {
   // The fused geometry of a run (Kernel::uniform_geometry): the distances, the copy of the
   // positions, the kernel derivatives bitwise those of dW_batch on the same distances, and
-  // the staleness test, for every band width, with and without storing r; particles on an
+  // the staleness test, for every band width, with and without storing r, with 1/h per pair
+  // and with one 1/h for the run (same_h); particles on an
   // irregular lattice (spacing 1e-4 m +- 30 %), i0 > 0 and s0 > 0 as inside an operator.
   const auto k = make_kernel(GetParam());
   simd::for_each_isa([&](simd::Isa isa) {  // every vector width (core/simd.hpp)
@@ -122,26 +124,39 @@ TEST_P(EveryKernel, UniformGeometryEqualsTheDistancesAndTheBatch) {
       for (std::size_t i = i0; i < i1; ++i) {
         for (std::size_t d = 1; d <= B; ++d) r_ref[s0 + B * (i - i0) + d - 1] = x[i + d] - x[i];
       }
-      k->dW_batch(r_ref, inv_h, w_ref);
-      for (const bool store : {true, false}) {
-        std::vector<double> gx(n, -1.0), r(np, -1.0), w(np, -1.0);
-        const int stale = k->uniform_geometry(B, false, i0, i1, s0, x.data(), 0.0, inv_h.data(),
-                                              gx.data(), store ? r.data() : nullptr, w.data());
-        EXPECT_EQ(stale, 0);
-        for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(gx[i], i >= i0 && i < i1 ? x[i] : -1.0);
-        for (std::size_t p = 0; p < np; ++p) {
-          EXPECT_EQ(w[p], p >= s0 ? w_ref[p] : -1.0) << p;
-          EXPECT_EQ(r[p], store && p >= s0 ? r_ref[p] : -1.0) << p;
+      for (const bool same_h : {false, true}) {
+        SCOPED_TRACE(same_h ? "same h" : "h per pair");
+        // same_h: the reference takes inv_h[s0] for every pair; the kernel is given NaN for
+        // every pair but s0, so that a read of another pair's 1/h shows in its output.
+        std::vector<double> ih_ref = inv_h, ih_arg = inv_h;
+        if (same_h) {
+          for (std::size_t p = 0; p < np; ++p) {
+            ih_ref[p] = inv_h[s0];
+            ih_arg[p] = p == s0 ? inv_h[s0] : std::numeric_limits<double>::quiet_NaN();
+          }
         }
-      }
-      // stale: some i in [i0, i1) has x[i + B + 1] - x[i] below the radius
-      double closest = 1.0;
-      for (std::size_t i = i0; i < i1; ++i) closest = std::min(closest, x[i + B + 1] - x[i]);
-      std::vector<double> gx(n), w(np);
-      for (const double radius : {closest, std::nextafter(closest, 2.0)}) {
-        EXPECT_EQ(k->uniform_geometry(B, true, i0, i1, s0, x.data(), radius, inv_h.data(),
-                                      gx.data(), nullptr, w.data()),
-                  radius > closest ? 1 : 0);
+        k->dW_batch(r_ref, ih_ref, w_ref);
+        for (const bool store : {true, false}) {
+          std::vector<double> gx(n, -1.0), r(np, -1.0), w(np, -1.0);
+          const int stale = k->uniform_geometry(B, false, same_h, i0, i1, s0, x.data(), 0.0,
+                                                ih_arg.data(), gx.data(),
+                                                store ? r.data() : nullptr, w.data());
+          EXPECT_EQ(stale, 0);
+          for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(gx[i], i >= i0 && i < i1 ? x[i] : -1.0);
+          for (std::size_t p = 0; p < np; ++p) {
+            EXPECT_EQ(w[p], p >= s0 ? w_ref[p] : -1.0) << p;
+            EXPECT_EQ(r[p], store && p >= s0 ? r_ref[p] : -1.0) << p;
+          }
+        }
+        // stale: some i in [i0, i1) has x[i + B + 1] - x[i] below the radius
+        double closest = 1.0;
+        for (std::size_t i = i0; i < i1; ++i) closest = std::min(closest, x[i + B + 1] - x[i]);
+        std::vector<double> gx(n), w(np);
+        for (const double radius : {closest, std::nextafter(closest, 2.0)}) {
+          EXPECT_EQ(k->uniform_geometry(B, true, same_h, i0, i1, s0, x.data(), radius,
+                                        ih_arg.data(), gx.data(), nullptr, w.data()),
+                    radius > closest ? 1 : 0);
+        }
       }
     }
   });

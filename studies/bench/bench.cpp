@@ -254,9 +254,11 @@ void rhs(benchmark::State& state, const std::string& disc) {  // items = cells /
   state.SetItemsProcessed(state.iterations() * state.range(0));
   // FD, per cell (and its node): v and sigma read (16 B), dx/dt, dv/dt, dsigma/dt written
   // (24 B), the node's 1/m and the cell's M/dX read (16 B): 56 B (node indices not counted).
-  // SPH, per particle: x, v, sigma, rho read (32 B), four derivatives written (32 B), m,
-  // rho0, M read (24 B), two pairs (i, j) and their h_ij read (2 x 16 B): 120 B.
-  state.counters["bytes_per_item"] = disc == "fd" ? 56 : 120;
+  // SPH, per particle: x, v, sigma, rho read (32 B), four derivatives written (32 B), m read
+  // (8 B), two pairs (i, j) and their dW/dr read (2 x 8 B): 88 B. (The bar is one material
+  // and one spacing: its uniform runs read rho0, M and h_ij once, UniformRun::same_material
+  // and same_h; 120 B where they are read per particle and pair.)
+  state.counters["bytes_per_item"] = disc == "fd" ? 56 : 88;
 }
 void BM_FdRhs(benchmark::State& s) { rhs(s, "fd"); }
 void BM_SphRhs(benchmark::State& s) { rhs(s, "sph"); }  // cubic spline, h = 1.2 dx (defaults)
