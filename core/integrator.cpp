@@ -161,19 +161,32 @@ class Leapfrog final : public FixedStepIntegrator {
 
  protected:
   void step(double dt) override {
-    f_.resize(y_.size());
-    // Kick and drift update y in place (the drift reads the kicked velocities), so y^n is
-    // copied for the post-step.
-    std::copy(y_.begin(), y_.end(), y_old_.begin());
+    const std::size_t n = y_.size();
+    f_.resize(n);
+    // Kick and drift update y in place (the drift reads the kicked velocities); each update
+    // loop also copies the values it overwrites into y_old, y^n for the post-step: a field is
+    // read once for both, where a copy of the whole state before the step read it twice
+    // (BM_StepFd at N = 1e6 on the Zen 5 of 2026-12-17: the copy 15 %, and the drift loop, with
+    // the kick range skipped inside it, scalar: the step's own loops 29 %). In the widest
+    // vectors the CPU has (core/simd.hpp; the same rounding on every variant).
+    double* __restrict y = y_.data();
+    double* __restrict y0 = y_old_.data();
+    const double* __restrict f = f_.data();
+    const auto update = [&](std::size_t i0, std::size_t i1) {  // y += dt f on [i0, i1)
+      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+        for (std::size_t i = i0; i < i1; ++i) {
+          y0[i] = y[i];
+          y[i] += dt * f[i];
+        }
+      });
+    };
     const FieldRange k = d_->kick_range();
     d_->rhs_part(t_, y_, f_, Discretisation::Part::kick);
-    for (std::size_t i = k.offset; i < k.offset + k.size; ++i) y_[i] += dt * f_[i];  // kick
+    update(k.offset, k.offset + k.size);  // kick
     d_->rhs_part(t_ + dt, y_, f_, Discretisation::Part::drift);
     ++stats_.rhs_evals;  // the kick and drift halves make one full right-hand side
-    for (std::size_t i = 0; i < y_.size(); ++i) {  // drift with the new velocities
-      if (i >= k.offset && i < k.offset + k.size) continue;
-      y_[i] += dt * f_[i];
-    }
+    update(0, k.offset);  // drift with the new velocities: every field but the kicked one
+    update(k.offset + k.size, n);
   }
 
  private:

@@ -25,21 +25,30 @@ using fctlab::testing::WaveGrid;
 namespace {
 
 /// The harmonic oscillator x' = v, v' = -w^2 x as a two-field "discretisation"; the exact
-/// solution is x = cos(w t), v = -w sin(w t). The stable step at Courant 1 is 1/w.
+/// solution is x = cos(w t), v = -w sin(w t). The stable step at Courant 1 is 1/w. With
+/// `tail`, a third field e' = v after the velocity (e = x + 1/2), so that the kicked field
+/// lies between others, as in the FD and SPH layouts.
 class Oscillator final : public Discretisation {
  public:
-  explicit Oscillator(double w) : w_(w) {}
+  explicit Oscillator(double w, bool tail = false) : w_(w), tail_(tail) {
+    if (tail_) previous.push_back(1.5);
+  }
   std::string name() const override { return "oscillator"; }
-  std::size_t size() const override { return 2; }
-  std::vector<FieldRange> fields() const override { return {{"x", 0, 1}, {"v", 1, 1}}; }
+  std::size_t size() const override { return tail_ ? 3 : 2; }
+  std::vector<FieldRange> fields() const override {
+    if (tail_) return {{"x", 0, 1}, {"v", 1, 1}, {"e", 2, 1}};
+    return {{"x", 0, 1}, {"v", 1, 1}};
+  }
   FieldRange kick_range() const override { return {"v", 1, 1}; }
   void initial_state(std::span<double> y) const override {
     y[0] = 1;
     y[1] = 0;
+    if (tail_) y[2] = 1.5;
   }
   void rhs(double, std::span<const double> y, std::span<double> dydt) override {
     dydt[0] = y[1];
     dydt[1] = -w_ * w_ * y[0];
+    if (tail_) dydt[2] = y[1];
   }
   double max_stable_dt(std::span<const double>) const override { return 1.0 / w_; }
   void post_step(double t_new, double, std::span<const double> y_old,
@@ -64,6 +73,7 @@ class Oscillator final : public Discretisation {
 
  private:
   double w_;
+  bool tail_;
 };
 
 /// Options for the order tests: tight Newton tolerances so that implicit methods show their
@@ -117,7 +127,7 @@ std::vector<double> halvings(double c0, int n) {
 double oscillator_error(const std::string& name, double cfl, double T, const std::string& yaml) {
   Oscillator osc(2.0);
   auto integ = build(name, cfl, yaml);
-  std::vector<double> y0(2);
+  std::vector<double> y0(osc.size());
   osc.initial_state(y0);
   integ->init(osc, 0.0, y0);
   try {
@@ -193,25 +203,29 @@ TEST_P(EveryIntegrator, ObservedOrderMatchesNominalOnASmoothPulse) {
 // fixed-step ARKODE adapters the other of their two output vectors (a stale buffer here
 // would give FCT the wrong low-order bounds).
 TEST_P(EveryIntegrator, PostStepSeesTheCorrectedStateTheStepStartedFrom) {
-  Oscillator osc(1.0);
-  osc.damp = true;
-  auto integ = make_integrator(GetParam(), 0.37);
-  if (!integ->properties().post_step_hook) GTEST_SKIP() << "no post-step hook";
-  std::vector<double> y0(2);
-  osc.initial_state(y0);
-  integ->init(osc, 0.0, y0);
-  integ->advance_to(1.0, nullptr);
-  integ->advance_to(2.5, nullptr);
-  EXPECT_GE(osc.post_steps, 7);
-  EXPECT_EQ(osc.wrong_y_old, 0) << "of " << osc.post_steps << " post-steps";
-  EXPECT_TRUE(std::equal(osc.previous.begin(), osc.previous.end(), integ->state().begin()));
+  for (const bool tail : {false, true}) {  // the kicked field last, then between two others
+    SCOPED_TRACE(tail ? "x, v, e" : "x, v");
+    Oscillator osc(1.0, tail);
+    osc.damp = true;
+    auto integ = make_integrator(GetParam(), 0.37);
+    if (!integ->properties().post_step_hook) GTEST_SKIP() << "no post-step hook";
+    std::vector<double> y0(osc.size());
+    osc.initial_state(y0);
+    integ->init(osc, 0.0, y0);
+    integ->advance_to(1.0, nullptr);
+    integ->advance_to(2.5, nullptr);
+    EXPECT_GE(osc.post_steps, 7);
+    EXPECT_EQ(osc.wrong_y_old, 0) << "of " << osc.post_steps << " post-steps";
+    EXPECT_EQ(osc.previous.size(), integ->state().size());
+    EXPECT_TRUE(std::equal(osc.previous.begin(), osc.previous.end(), integ->state().begin()));
+  }
 }
 
 TEST_P(EveryIntegrator, LandsExactlyOnTheTargetAndCallsThePostStepHook) {
   Oscillator osc(1.0);
   auto integ = make_integrator(GetParam(), 0.37);
   const auto props = integ->properties();
-  std::vector<double> y0(2);
+  std::vector<double> y0(osc.size());
   osc.initial_state(y0);
   integ->init(osc, 0.0, y0);
   integ->advance_to(1.0, nullptr);
