@@ -130,7 +130,7 @@ class ShapeKernel : public Kernel {
                       double radius, const double* __restrict ip, double* __restrict gx,
                       double* __restrict rp, double* __restrict op) {
     if (i1 <= i0) return 0;
-    const double ih = ip[s0];  // kSameH: the run's one 1/h (1/m)
+    const double ih = kSameH ? ip[s0] : 0.0;  // the run's one 1/h (1/m)
     return simd::dispatch([&]() FCTLAB_SIMD_INLINE {
       int stale = 0;
       for (std::size_t i = i0; i < i1; ++i) {

@@ -358,7 +358,7 @@ method: {discretisation: sph, spacing: 2e-4}
   const auto same = [](std::span<const double> a, std::span<const double> b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
   };
-  for (const std::string length : {std::string("0.02"), std::string("0.02015")}) {  // dx same, not
+  for (const std::string& length : {std::string("0.02"), std::string("0.02015")}) {  // dx same, not
     SCOPED_TRACE(length);
     auto fast = build({"bodies.1.to=" + length}, scene);
     auto general = build({"bodies.1.to=" + length}, scene);
