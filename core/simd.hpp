@@ -17,6 +17,7 @@
 // the solvers' loops live (their template parameters choose the physics at compile time).
 
 #include <string>
+#include <type_traits>
 #include <vector>
 
 /// The attribute that makes a dispatched lambda inline into each target's wrapper.
@@ -83,6 +84,29 @@ decltype(auto) dispatch(const F& f) {
   }
 #endif
   return dispatch_baseline(f);
+}
+
+/// f(std::integral_constant<int, W>{}) in the current instruction set's code, at most kMax,
+/// W being the doubles per vector of that set (baseline 2, AVX2 4, AVX-512 8): for loops
+/// written in explicit vectors of W lanes (GCC vector extensions), whose width the code must
+/// know. f must be an always-inline lambda (FCTLAB_SIMD_INLINE), as for dispatch().
+template <Isa kMax = Isa::avx512, class F>
+decltype(auto) dispatch_lanes(const F& f) {
+#ifdef FCTLAB_SIMD_X86
+  const Isa isa = current_isa();
+  if constexpr (kMax == Isa::avx512) {
+    if (isa == Isa::avx512) {
+      return dispatch_avx512(
+          [&]() FCTLAB_SIMD_INLINE { return f(std::integral_constant<int, 8>{}); });
+    }
+  }
+  if constexpr (kMax != Isa::baseline) {
+    if (isa != Isa::baseline) {
+      return dispatch_avx2([&]() FCTLAB_SIMD_INLINE { return f(std::integral_constant<int, 4>{}); });
+    }
+  }
+#endif
+  return f(std::integral_constant<int, 2>{});
 }
 
 }  // namespace fctlab::simd

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "core/errors.hpp"
 #include "core/simd.hpp"
@@ -33,6 +35,9 @@ constexpr std::size_t kMinRun = 16;
 constexpr std::size_t kMaxUniformWidth = 4;
 /// Particles per block of the fused pass (its volumes in an L1 scratch).
 constexpr std::size_t kFuseBlock = 256;
+/// The widest vectors of the fused pass (doubles): its first block takes up to kMaxLanes - 1
+/// particles more.
+constexpr std::size_t kMaxLanes = 8;
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
@@ -137,7 +142,7 @@ SphDiscretisation::SphDiscretisation(const Scene& scene, const SphOptions& optio
   if (sym) sym_.assign(n_, 0.0);
   active_start_.assign(n_ + 1, 0);
   in_first_.assign(n_, 0);
-  fused_volumes_.assign(kFuseBlock + 2 * kMaxUniformWidth, 0.0);
+  fused_volumes_.assign(kFuseBlock + kMaxLanes + 2 * kMaxUniformWidth, 0.0);
   std::fill(L_.begin(), L_.end(), 1.0);
 
   // Neighbour list on the reference positions; capacity for twice the reference pair count.
@@ -401,8 +406,17 @@ namespace {
 /// The loops below run in AVX2 where the CPU has it (core/simd.hpp), and no wider: in
 /// AVX-512 the fused pass measured slower at N >= 1e5 on the Zen 5 of 2026-12-17 (BM_SphRhs
 /// 3.2 -> 4.5-5.3 ns per particle at 1e5; also with every array on a 64-byte line, so not
-/// for split loads: studies/bench/notes.md), faster only at 1e3 (3.2 -> 2.5-3.0).
+/// for split loads: studies/bench/notes.md), faster only at 1e3 (3.2 -> 2.5-3.0). The fused
+/// pass in explicit vectors (bands 1, 2) is the exception: kFusedWideMaxParticles.
 constexpr simd::Isa kSphIsa = simd::Isa::avx2;
+/// The fused pass in explicit vectors (bands B = 1, 2: fused_uniform_vec_body) runs in
+/// AVX-512 where the CPU has it for operators of up to this many particles, above in AVX2.
+/// Measured on the Zen 5 of 2026-12-17, the two widths alternating within one process
+/// (BM_SphRhs, bar, h = 1.2 dx; ratio of AVX-512 to AVX2, median of 30 block pairs): 0.82 /
+/// 0.79 / 0.81 / 0.80 / 0.83 / 0.87 at N = 5e3 / 1e4 / 2e4 / 3e4 / 5e4 / 7e4, 1.07 at 1e5 and
+/// 1.17 at 1e6 (in another phase of the shared host 0.96 and 0.93: from memory the two are
+/// close, and which wins moves with the host). Both widths give the same bits.
+constexpr std::size_t kFusedWideMaxParticles = 65536;
 
 /// One pass over particles [i0, i1): the staleness test of NeighbourList::stale on the same
 /// numbers (when kCheck: is some i's first particle past its window, ends[i] < n, closer than
@@ -688,7 +702,8 @@ void derivatives(const Derivatives& d, std::size_t i0, std::size_t i1) {
 /// (tests/test_sph.cpp compares them), without V, grad and grad_v going through memory (at
 /// N = 1e5 the arrays of those passes outgrow the 8 MiB L3 of the Zen 1 bench machine).
 /// kSame (UniformRun::same_material): M and rho0 are read once, as M[i0] and r0[i0], the
-/// values they have at every particle of the run (the same numbers).
+/// values they have at every particle of the run (the same numbers). Bands B >= 3 (h above
+/// about 1.25 dx); B = 1, 2 take fused_uniform_vec_body, the same numbers in fewer operations.
 template <std::size_t B, bool kKick, bool kDrift, bool kSame>
 [[gnu::always_inline]] inline void fused_uniform_body(
     std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
@@ -711,14 +726,174 @@ template <std::size_t B, bool kKick, bool kDrift, bool kSame>
   }
   (void)M0, (void)r00;
 }
+/// Vectors of kW doubles (GCC vector extensions): the element-wise operations of the scalar
+/// code, each lane rounding as the scalar operation does.
+template <int kW>
+struct Lanes;
+template <>
+struct Lanes<2> {
+  typedef double V __attribute__((vector_size(16)));
+};
+template <>
+struct Lanes<4> {
+  typedef double V __attribute__((vector_size(32)));
+};
+template <>
+struct Lanes<8> {
+  typedef double V __attribute__((vector_size(64)));
+};
+
+/// fused_uniform_body for bands B = 1, 2 in explicit vectors of kW lanes (kW >= B), the same
+/// numbers bit for bit. A pair's difference term D = -(x_j - x_i) dW_ij (x = sigma or v,
+/// paper eqs. 1, 3) is the same expression of the same numbers at its two ends, so each is
+/// formed once, for the pairs (i, i + d) of the particles of a vector, and the particle
+/// i + d reads it as the term of its pair (i, i + d) from the lanes d before (shift) instead of
+/// forming it again: per particle and field B differences and products instead of 2B, and the
+/// pair derivatives dW_ij are loaded once (the pairs (i, i + 1), (i, i + 2) of B = 2 lie
+/// interleaved, split by one shuffle each) where the scalar form loads them at both ends
+/// through stride-B gathers. Each sum takes its terms in the scalar order (0 + the pairs
+/// (k, i), k = i - B .. i - 1, then (i, j), j = i + 1 .. i + B).
+template <int kW, std::size_t B, bool kKick, bool kDrift, bool kSame>
+[[gnu::always_inline]] inline void fused_uniform_vec_body(
+    std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
+    const double* __restrict m, const double* __restrict rh, const double* __restrict sp,
+    const double* __restrict vp, const double* __restrict M, const double* __restrict r0,
+    double* __restrict dx, double* __restrict dv, double* __restrict ds, double* __restrict dr,
+    double* __restrict scratch) {
+  static_assert((B == 1 || B == 2) && kW >= static_cast<int>(B) && kFuseBlock % kW == 0);
+  using V = typename Lanes<kW>::V;
+  constexpr std::size_t W = kW;
+  const auto load = [](const double* q) FCTLAB_SIMD_INLINE {
+    V x;
+    __builtin_memcpy(&x, q, sizeof x);
+    return x;
+  };
+  const auto store = [](double* q, V x) FCTLAB_SIMD_INLINE { __builtin_memcpy(q, &x, sizeof x); };
+  const auto splat = [](double x) FCTLAB_SIMD_INLINE {
+    V y;
+    for (int l = 0; l < kW; ++l) y[l] = x;  // bit for bit (signed zeros kept)
+    return y;
+  };
+  // The lanes of the particles c before those of cur, from prev (the vector before cur).
+  const auto before = []<int c>(V prev, V cur) FCTLAB_SIMD_INLINE {
+    return [&]<std::size_t... I>(std::index_sequence<I...>) FCTLAB_SIMD_INLINE {
+      return __builtin_shufflevector(prev, cur, (kW - c + static_cast<int>(I))...);
+    }(std::make_index_sequence<W>{});
+  };
+  // dW of the pairs (i, i + 1) (w[0]) and (i, i + 2) (w[1]) of the particles i of the
+  // vector whose first pair is at pw[S].
+  const auto weights = [&](std::size_t S, V (&w)[B]) FCTLAB_SIMD_INLINE {
+    if constexpr (B == 1) {
+      w[0] = load(pw + S);
+    } else {
+      const V a = load(pw + S), b = load(pw + S + W);
+      [&]<std::size_t... I>(std::index_sequence<I...>) FCTLAB_SIMD_INLINE {
+        w[0] = __builtin_shufflevector(a, b, (2 * static_cast<int>(I))...);
+        w[1] = __builtin_shufflevector(a, b, (2 * static_cast<int>(I) + 1)...);
+      }(std::make_index_sequence<W>{});
+    }
+  };
+  const double M0 = M[i0], r00 = r0[i0];  // Pa, kg/m^3 (kSame)
+  // One particle of the scalar form (the prologue and the run's last particles).
+  const auto one = [&](std::size_t i, std::size_t lo) FCTLAB_SIMD_INLINE {
+    double gi, di;
+    uniform_sums_at<B, kKick, kDrift>(i, s0 + B * (i - i0), pw, scratch, lo, sp, vp, gi, di);
+    derivatives_at<false, false, false, kKick, kDrift>(i, gi, di, nullptr, nullptr, vp, rh,
+                                                       kSame ? M0 : M[i], kSame ? r00 : r0[i],
+                                                       dx, dv, ds, dr);
+  };
+  // The vectors start where the outputs (dx + i, and the state's fields when n is a multiple
+  // of kW) lie on a kW-double boundary: particles [i0, ia) one by one.
+  const std::size_t ia = std::min(
+      i1, i0 + (W - (reinterpret_cast<std::uintptr_t>(dx + i0) / sizeof(double)) % W) % W);
+  const std::size_t iv = ia + (i1 - ia) / W * W;  // vectors in [ia, iv), then one by one
+  // The terms of the pairs (i, i + d) of the vector before the first one: lanes of the
+  // particles ia - B .. ia - 1 (pairs at fixed offsets, as in uniform_sums_at; particles from
+  // i0 - B on have them), zero elsewhere (never read: a term is read at most B lanes back).
+  V Ps[B], Pv[B];
+  for (std::size_t d = 1; d <= B; ++d) Ps[d - 1] = V{}, Pv[d - 1] = V{};
+  for (std::size_t l = W - B; l < W; ++l) {
+    const std::size_t k = ia - (W - l);
+    for (std::size_t d = 1; d <= B; ++d) {
+      const double w = pw[s0 + B * (k - i0) + d - 1];  // k < i0 too: unsigned, wraps exactly
+      Ps[d - 1][l] = -(sp[k + d] - sp[k]) * w;  // paper eqs. 1, 3
+      Pv[d - 1][l] = -(vp[k + d] - vp[k]) * w;  // paper eq. 1
+    }
+  }
+  // Blocks of kFuseBlock particles from ia (the first block also takes [i0, ia)), their
+  // volumes V_k = m_k / rho_k in the scratch, k from the block's first particle - B.
+  for (std::size_t b0 = i0; b0 < i1;) {
+    const std::size_t b1 = std::min((b0 == i0 ? ia : b0) + kFuseBlock, i1), lo = b0 - B;
+    for (std::size_t k = lo; k < b1 + B; ++k) scratch[k - lo] = m[k] / rh[k];  // m
+    std::size_t i = b0;
+    for (; i < std::min(b1, ia); ++i) one(i, lo);
+    for (; i < std::min(b1, iv); i += W) {
+      V w[B];
+      weights(s0 + B * (i - i0), w);
+      V Ds[B], Dv[B];
+      const V si = load(sp + i), vi = load(vp + i);
+      for (std::size_t d = 1; d <= B; ++d) {
+        if constexpr (kKick) Ds[d - 1] = -(load(sp + i + d) - si) * w[d - 1];  // eqs. 1, 3
+        if constexpr (kDrift) Dv[d - 1] = -(load(vp + i + d) - vi) * w[d - 1];  // eq. 1
+      }
+      V g = V{}, e = V{};  // the sums grad, grad_v (0 + terms, as in uniform_sums_at)
+      if constexpr (B == 2) {
+        const V vk = load(scratch + (i - 2 - lo));  // V_k, k = i - 2
+        if constexpr (kKick) g = g + vk * before.template operator()<2>(Ps[1], Ds[1]);
+        if constexpr (kDrift) e = e + vk * before.template operator()<2>(Pv[1], Dv[1]);
+      }
+      {
+        const V vk = load(scratch + (i - 1 - lo));
+        if constexpr (kKick) g = g + vk * before.template operator()<1>(Ps[0], Ds[0]);
+        if constexpr (kDrift) e = e + vk * before.template operator()<1>(Pv[0], Dv[0]);
+      }
+      for (std::size_t d = 1; d <= B; ++d) {
+        const V vj = load(scratch + (i + d - lo));
+        if constexpr (kKick) g = g + vj * Ds[d - 1];
+        if constexpr (kDrift) e = e + vj * Dv[d - 1];
+      }
+      for (std::size_t d = 0; d < B; ++d) {
+        if constexpr (kKick) Ps[d] = Ds[d];
+        if constexpr (kDrift) Pv[d] = Dv[d];
+      }
+      // derivatives_at (difference form, L = 1): one 1/rho for both uses
+      const V rhi = load(rh + i);
+      const V inv_rho = splat(1.0) / rhi;                // m^3/kg
+      if constexpr (kKick) store(dv + i, g * inv_rho);  // m/s^2, paper eq. 3
+      if constexpr (kDrift) {
+        store(dx + i, vi);  // m/s
+        const V Mi = kSame ? splat(M0) : load(M + i), r0i = kSame ? splat(r00) : load(r0 + i);
+        store(ds + i, Mi * (r0i * inv_rho) * e);  // Pa/s
+        store(dr + i, -rhi * e);                  // kg/(m^3 s)
+      }
+    }
+    for (; i < b1; ++i) one(i, lo);  // the run's last particles, fewer than a vector
+    b0 = b1;
+  }
+  (void)M0, (void)r00, (void)Ps, (void)Pv;
+}
+
 template <std::size_t B, bool kKick, bool kDrift, bool kSame>
 void fused_uniform(std::size_t i0, std::size_t i1, const PairSums& p, const Derivatives& d,
                    double* scratch) {
   const std::size_t s0 = p.start[i0];
-  simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
-    fused_uniform_body<B, kKick, kDrift, kSame>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M,
-                                                d.rho0, d.dx, d.dv, d.ds, d.drho, scratch);
-  });
+  if constexpr (B <= 2) {
+    const auto body = [&](auto lanes) FCTLAB_SIMD_INLINE {
+      fused_uniform_vec_body<decltype(lanes)::value, B, kKick, kDrift, kSame>(
+          i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho,
+          scratch);
+    };
+    if (p.n <= kFusedWideMaxParticles) {
+      simd::dispatch_lanes<simd::Isa::avx512>(body);
+    } else {
+      simd::dispatch_lanes<kSphIsa>(body);
+    }
+  } else {
+    simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
+      fused_uniform_body<B, kKick, kDrift, kSame>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M,
+                                                  d.rho0, d.dx, d.dv, d.ds, d.drho, scratch);
+    });
+  }
 }
 
 /// All pair sums: the uniform runs by pair_sums_uniform (difference form without viscosity),

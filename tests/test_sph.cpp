@@ -3,8 +3,10 @@
 // (SPH + widened FCT with gradient correction), contact (separation), walls, viscosity.
 // Reference numbers are the contract's measures (core/diagnostics.hpp) against the exact
 // solution (core/exact.hpp). Every run here takes well under a second in Release.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <cstring>
@@ -385,6 +387,91 @@ method: {discretisation: sph, spacing: 2e-4}
       fast->d->rhs(t, y, f1);
       general->d->rhs(t, y, f2);
       EXPECT_TRUE(same(f1, f2));
+    }
+  }
+}
+
+TEST(Sph, FusedVectorPassGivesTheGeneralLoopsBitsAtEveryLengthAndAlignment) {
+  // The fused pass of bands 1 and 2 runs in vectors of 2, 4 or 8 lanes (by instruction set),
+  // from the first particle whose outputs lie on a vector boundary, the particles before and
+  // after one by one, the terms of a pair formed once and read by its second particle from
+  // the lanes before. Bars of 597 .. 605 particles (every run length modulo 8, runs over
+  // several blocks of 256), one material and two bonded ones (a run across the interface
+  // reads each particle's modulus), h = 0.7 dx (band 1) and 1.2 dx (band 2), a state with
+  // every field varying, outputs at 8 offsets of a vector boundary: the right-hand side and
+  // its kick and drift parts must be bitwise those of the general loop on every instruction
+  // set.
+  const std::string one = R"(scene: bar
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  alu:   {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: a, material: steel, from: 0.0, to: 0.03, velocity: 20}
+output: {times: [1e-6]}
+method: {discretisation: sph, spacing: 1e-4}
+)";
+  const std::string two = R"(scene: bonded_pair
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  alu:   {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: a, material: steel, from: -0.0299, to: 0.0, velocity: 20}
+  - {name: b, material: alu, from: 0.0, to: 0.01}
+interfaces: bonded
+output: {times: [1e-6]}
+method: {discretisation: sph, spacing: 1e-4}
+)";
+  const auto same = [](std::span<const double> a, std::span<const double> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  };
+  for (const std::string* text : {&one, &two}) {
+    for (const std::string h : {"0.7", "1.2"}) {
+      for (int extra = 0; extra <= 8; ++extra) {
+        const std::vector<std::string> o = {
+            "method.sph.h_over_dx=" + h,
+            text == &one ? fmt::format("bodies.0.to={:.4f}", 0.0297 + 1e-4 * extra)
+                         : fmt::format("bodies.1.to={:.4f}", 0.0097 + 1e-4 * extra)};
+        SCOPED_TRACE(o[0] + " " + o[1]);
+        auto fast = build(o, *text);
+        auto general = build(o, *text);
+        general->sph->set_uniform_runs(false);
+        const std::size_t n = fast->sph->particles().size();
+        ASSERT_GT(fast->sph->fused_particle_count(), n / 2);
+        std::vector<double> y(fast->d->size());
+        fast->d->initial_state(y);
+        const double dx = 1e-4;
+        for (std::size_t i = 0; i < n; ++i) {
+          const double a = static_cast<double>(i);
+          y[i] += 1e-3 * dx * std::sin(2.1 * a);          // m
+          y[n + i] += std::sin(0.37 * a);                  // m/s
+          y[2 * n + i] += 1e8 * std::cos(0.91 * a);        // Pa
+          y[3 * n + i] *= 1.0 + 1e-3 * std::sin(1.3 * a);  // kg/m^3
+        }
+        std::vector<double> f_general(y.size()), buffer(y.size() + 8);
+        simd::for_each_isa([&](simd::Isa isa) {
+          SCOPED_TRACE(simd::isa_name(isa));
+          for (const auto part : {std::optional<Discretisation::Part>{},
+                                  std::optional{Discretisation::Part::kick},
+                                  std::optional{Discretisation::Part::drift}}) {
+            std::fill(f_general.begin(), f_general.end(), 0.0);  // parts write their fields
+            if (part) {
+              general->d->rhs_part(0.0, y, f_general, *part);
+            } else {
+              general->d->rhs(0.0, y, f_general);
+            }
+            for (std::size_t off = 0; off < 8; ++off) {
+              const std::span<double> f(buffer.data() + off, y.size());
+              std::fill(f.begin(), f.end(), 0.0);
+              if (part) {
+                fast->d->rhs_part(0.0, y, f, *part);
+              } else {
+                fast->d->rhs(0.0, y, f);
+              }
+              EXPECT_TRUE(same(f, f_general)) << "offset " << off;
+            }
+          }
+        });
+      }
     }
   }
 }
