@@ -52,7 +52,7 @@ TEST(BenchStudy, QuickRunWritesEveryTableAndTheJsonRegeneratesThem) {
   if (!fctlab::testing::have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
   const fs::path out = fs::temp_directory_path() / ("fctlab_bench_study_" + std::to_string(::getpid()));
   fs::remove_all(out);
-  fs::create_directories(out / "again");
+  fs::create_directories(out);  // out / "again" not: the script makes its --out directory
   ASSERT_EQ(study("--bench '" + std::string(FCTLAB_BENCH) + "' --quick --out '" + out.string() + "'",
                   out / "log"),
             0)

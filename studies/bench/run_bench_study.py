@@ -182,6 +182,7 @@ def main():
                     "bench_last.json of the code before a change): adds a before/after table")
     a = ap.parse_args()
     reps, min_time = (1, 0.05) if a.quick else (a.repetitions, a.min_time)
+    os.makedirs(a.out, exist_ok=True)  # before the runs: a missing --out lost a whole run
 
     with tempfile.TemporaryDirectory() as tmp:
         if a.json:
