@@ -407,11 +407,14 @@ namespace {
 /// AVX-512 the fused pass measured slower at N >= 1e5 on the Zen 5 of 2026-12-17 (BM_SphRhs
 /// 3.2 -> 4.5-5.3 ns per particle at 1e5; also with every array on a 64-byte line, so not
 /// for split loads: studies/bench/notes.md), faster only at 1e3 (3.2 -> 2.5-3.0). The fused
-/// pass in explicit vectors (bands 1, 2) is the exception: kFusedWideMaxParticles.
+/// pass and the pair sums in explicit vectors (bands 1, 2) are the exception:
+/// kFusedWideMaxParticles.
 constexpr simd::Isa kSphIsa = simd::Isa::avx2;
-/// The fused pass in explicit vectors (bands B = 1, 2: fused_uniform_vec_body) runs in
-/// AVX-512 where the CPU has it for operators of up to this many particles, above in AVX2.
-/// Measured on the Zen 5 of 2026-12-17, the two widths alternating within one process
+/// The loops in explicit vectors of bands B = 1, 2 (the fused pass fused_uniform_vec_body,
+/// pair_sums_uniform_vec_body, correction_sums_vec_body) run in AVX-512 where the CPU has it
+/// for operators of up to this many particles, above in AVX2. Measured for the fused pass
+/// (the other two follow the same rule, not timed apart) on the Zen 5 of 2026-12-17, the
+/// two widths alternating within one process
 /// (BM_SphRhs, bar, h = 1.2 dx; ratio of AVX-512 to AVX2, median of 30 block pairs): 0.82 /
 /// 0.79 / 0.81 / 0.80 / 0.83 / 0.87 at N = 5e3 / 1e4 / 2e4 / 3e4 / 5e4 / 7e4, 1.07 at 1e5 and
 /// 1.17 at 1e6 (in another phase of the shared host 0.96 and 0.93: from memory the two are
@@ -626,13 +629,7 @@ template <std::size_t B, bool kKick, bool kDrift>
   }
   (void)gr, (void)gv;
 }
-template <std::size_t B, bool kKick, bool kDrift>
-void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
-  const std::size_t s0 = p.start[i0];
-  simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
-    pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
-  });
-}
+
 
 /// Inputs and outputs of the derivative pass (over particle ranges: derivatives(d, i0, i1)).
 struct Derivatives {
@@ -742,17 +739,125 @@ template <>
 struct Lanes<8> {
   typedef double V __attribute__((vector_size(64)));
 };
+template <class V>
+inline constexpr int kLanesOf = sizeof(V) / sizeof(double);
+template <class V>
+[[gnu::always_inline]] inline V vload(const double* q) {
+  V x;
+  __builtin_memcpy(&x, q, sizeof x);
+  return x;
+}
+template <class V>
+[[gnu::always_inline]] inline void vstore(double* q, V x) {
+  __builtin_memcpy(q, &x, sizeof x);
+}
+/// The lanes of the particles c before those of cur, from prev (the vector before cur).
+template <int c, class V>
+[[gnu::always_inline]] inline V lanes_before(V prev, V cur) {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return __builtin_shufflevector(prev, cur, (kLanesOf<V> - c + static_cast<int>(I))...);
+  }(std::make_index_sequence<kLanesOf<V>>{});
+}
+/// The even and the odd entries of the 2 kW values a, b (in this order): for band 2, the
+/// pairs (i, i + 1) and (i, i + 2) of kW particles, which lie interleaved.
+template <class V>
+[[gnu::always_inline]] inline void deinterleave(V a, V b, V& even, V& odd) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    even = __builtin_shufflevector(a, b, (2 * static_cast<int>(I))...);
+    odd = __builtin_shufflevector(a, b, (2 * static_cast<int>(I) + 1)...);
+  }(std::make_index_sequence<kLanesOf<V>>{});
+}
+/// The pair values q[S + B l + d - 1] of the pairs (i + l, i + l + d) of a vector of
+/// particles i .. i + kW - 1 whose first pair is at S, for d = 1 .. B (B = 1, 2): out[d - 1].
+template <std::size_t B, class V>
+[[gnu::always_inline]] inline void pair_vectors(const double* q, std::size_t S, V (&out)[B]) {
+  if constexpr (B == 1) {
+    out[0] = vload<V>(q + S);
+  } else {
+    deinterleave(vload<V>(q + S), vload<V>(q + S + kLanesOf<V>), out[0], out[1]);
+  }
+}
+
+/// The difference form's pair sums grad_i = sum_j V_j (sigma_j - sigma_i) G_ij and grad_v_i =
+/// sum_j V_j (v_j - v_i) G_ij (paper eqs. 1, 3) over a uniform run of band B = 1, 2, vector
+/// by vector of kW particles (V), the numbers of uniform_sums_at bit for bit: a pair's term
+/// D = -(x_j - x_i) dW_ij (x = sigma or v) is the same expression of the same numbers at its
+/// two ends, so it is formed once, for the pairs (i, i + d) of the vector's particles, and the
+/// particle i + d takes it from the lanes d before (lanes_before, with the previous vector's
+/// terms carried here) instead of forming it again; dW is loaded once per pair (pair_vectors)
+/// where the scalar form gathers it at both ends. Each sum takes its terms in the scalar order
+/// (0 + the pairs (k, i), k = i - B .. i - 1, then (i, j), j = i + 1 .. i + B).
+template <class V, std::size_t B, bool kKick, bool kDrift>
+struct DifferenceSums {
+  static constexpr std::size_t W = kLanesOf<V>;
+  static_assert((B == 1 || B == 2) && W >= B);
+  V Ps[B], Pv[B];  // the terms of the pairs (k, k + d) of the vector before
+  /// Before the vector of particles ia .. ia + kW - 1 of the run from i0 (first pair at s0):
+  /// the terms of particles ia - B .. ia - 1 (pairs at fixed offsets, as in uniform_sums_at;
+  /// particles from i0 - B on have them), zero in the other lanes (never read: a term is read
+  /// at most B lanes back).
+  [[gnu::always_inline]] DifferenceSums(std::size_t i0, std::size_t ia, std::size_t s0,
+                                        const double* pw, const double* sp, const double* vp) {
+    for (std::size_t d = 1; d <= B; ++d) Ps[d - 1] = V{}, Pv[d - 1] = V{};
+    for (std::size_t l = W - B; l < W; ++l) {
+      const std::size_t k = ia - (W - l);
+      for (std::size_t d = 1; d <= B; ++d) {
+        const double w = pw[s0 + B * (k - i0) + d - 1];  // k < i0 too: unsigned, wraps exactly
+        Ps[d - 1][l] = -(sp[k + d] - sp[k]) * w;  // paper eqs. 1, 3
+        Pv[d - 1][l] = -(vp[k + d] - vp[k]) * w;  // paper eq. 1
+      }
+    }
+  }
+  /// The sums g (kKick) and e (kDrift) of particles i .. i + kW - 1, whose first pair is at S,
+  /// V_k = vol[k - lo]; then the vector before the next one is this one.
+  [[gnu::always_inline]] void next(std::size_t i, std::size_t S, const double* pw,
+                                   const double* sp, const double* vp, const double* vol,
+                                   std::size_t lo, V& g, V& e) {
+    V w[B];  // dW of the pairs (i, i + d)
+    pair_vectors<B>(pw, S, w);
+    V Ds[B], Dv[B];
+    const V si = vload<V>(sp + i), vi = vload<V>(vp + i);
+    for (std::size_t d = 1; d <= B; ++d) {
+      if constexpr (kKick) Ds[d - 1] = -(vload<V>(sp + i + d) - si) * w[d - 1];  // eqs. 1, 3
+      if constexpr (kDrift) Dv[d - 1] = -(vload<V>(vp + i + d) - vi) * w[d - 1];  // eq. 1
+    }
+    g = V{}, e = V{};  // 0 + terms, as in uniform_sums_at
+    if constexpr (B == 2) {
+      const V vk = vload<V>(vol + (i - 2 - lo));  // V_k, k = i - 2
+      if constexpr (kKick) g = g + vk * lanes_before<2>(Ps[1], Ds[1]);
+      if constexpr (kDrift) e = e + vk * lanes_before<2>(Pv[1], Dv[1]);
+    }
+    {
+      const V vk = vload<V>(vol + (i - 1 - lo));
+      if constexpr (kKick) g = g + vk * lanes_before<1>(Ps[0], Ds[0]);
+      if constexpr (kDrift) e = e + vk * lanes_before<1>(Pv[0], Dv[0]);
+    }
+    for (std::size_t d = 1; d <= B; ++d) {
+      const V vj = vload<V>(vol + (i + d - lo));
+      if constexpr (kKick) g = g + vj * Ds[d - 1];
+      if constexpr (kDrift) e = e + vj * Dv[d - 1];
+    }
+    for (std::size_t d = 0; d < B; ++d) {
+      if constexpr (kKick) Ps[d] = Ds[d];
+      if constexpr (kDrift) Pv[d] = Dv[d];
+    }
+  }
+};
+
+/// Where a loop over [i0, i1) in vectors of kW starts so that out + i lies on a kW-double
+/// boundary (no split stores; the particles before it one by one).
+template <int kW>
+[[gnu::always_inline]] inline std::size_t aligned_start(std::size_t i0, std::size_t i1,
+                                                        const double* out) {
+  const auto off = (reinterpret_cast<std::uintptr_t>(out + i0) / sizeof(double)) % kW;
+  return std::min(i1, i0 + (kW - off) % kW);
+}
 
 /// fused_uniform_body for bands B = 1, 2 in explicit vectors of kW lanes (kW >= B), the same
-/// numbers bit for bit. A pair's difference term D = -(x_j - x_i) dW_ij (x = sigma or v,
-/// paper eqs. 1, 3) is the same expression of the same numbers at its two ends, so each is
-/// formed once, for the pairs (i, i + d) of the particles of a vector, and the particle
-/// i + d reads it as the term of its pair (i, i + d) from the lanes d before (shift) instead of
-/// forming it again: per particle and field B differences and products instead of 2B, and the
-/// pair derivatives dW_ij are loaded once (the pairs (i, i + 1), (i, i + 2) of B = 2 lie
-/// interleaved, split by one shuffle each) where the scalar form loads them at both ends
-/// through stride-B gathers. Each sum takes its terms in the scalar order (0 + the pairs
-/// (k, i), k = i - B .. i - 1, then (i, j), j = i + 1 .. i + B).
+/// numbers bit for bit: the pair sums by DifferenceSums, then the derivatives of
+/// derivatives_at on the vector; from the first particle whose outputs (dx + i, and the
+/// state's fields when n is a multiple of kW) lie on a vector boundary, the particles before
+/// and the run's last ones (fewer than a vector) one by one.
 template <int kW, std::size_t B, bool kKick, bool kDrift, bool kSame>
 [[gnu::always_inline]] inline void fused_uniform_vec_body(
     std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
@@ -760,66 +865,25 @@ template <int kW, std::size_t B, bool kKick, bool kDrift, bool kSame>
     const double* __restrict vp, const double* __restrict M, const double* __restrict r0,
     double* __restrict dx, double* __restrict dv, double* __restrict ds, double* __restrict dr,
     double* __restrict scratch) {
-  static_assert((B == 1 || B == 2) && kW >= static_cast<int>(B) && kFuseBlock % kW == 0);
+  static_assert(kFuseBlock % kW == 0);
   using V = typename Lanes<kW>::V;
   constexpr std::size_t W = kW;
-  const auto load = [](const double* q) FCTLAB_SIMD_INLINE {
-    V x;
-    __builtin_memcpy(&x, q, sizeof x);
-    return x;
-  };
-  const auto store = [](double* q, V x) FCTLAB_SIMD_INLINE { __builtin_memcpy(q, &x, sizeof x); };
   const auto splat = [](double x) FCTLAB_SIMD_INLINE {
     V y;
     for (int l = 0; l < kW; ++l) y[l] = x;  // bit for bit (signed zeros kept)
     return y;
   };
-  // The lanes of the particles c before those of cur, from prev (the vector before cur).
-  const auto before = []<int c>(V prev, V cur) FCTLAB_SIMD_INLINE {
-    return [&]<std::size_t... I>(std::index_sequence<I...>) FCTLAB_SIMD_INLINE {
-      return __builtin_shufflevector(prev, cur, (kW - c + static_cast<int>(I))...);
-    }(std::make_index_sequence<W>{});
-  };
-  // dW of the pairs (i, i + 1) (w[0]) and (i, i + 2) (w[1]) of the particles i of the
-  // vector whose first pair is at pw[S].
-  const auto weights = [&](std::size_t S, V (&w)[B]) FCTLAB_SIMD_INLINE {
-    if constexpr (B == 1) {
-      w[0] = load(pw + S);
-    } else {
-      const V a = load(pw + S), b = load(pw + S + W);
-      [&]<std::size_t... I>(std::index_sequence<I...>) FCTLAB_SIMD_INLINE {
-        w[0] = __builtin_shufflevector(a, b, (2 * static_cast<int>(I))...);
-        w[1] = __builtin_shufflevector(a, b, (2 * static_cast<int>(I) + 1)...);
-      }(std::make_index_sequence<W>{});
-    }
-  };
   const double M0 = M[i0], r00 = r0[i0];  // Pa, kg/m^3 (kSame)
-  // One particle of the scalar form (the prologue and the run's last particles).
-  const auto one = [&](std::size_t i, std::size_t lo) FCTLAB_SIMD_INLINE {
+  const auto one = [&](std::size_t i, std::size_t lo) FCTLAB_SIMD_INLINE {  // scalar form
     double gi, di;
     uniform_sums_at<B, kKick, kDrift>(i, s0 + B * (i - i0), pw, scratch, lo, sp, vp, gi, di);
     derivatives_at<false, false, false, kKick, kDrift>(i, gi, di, nullptr, nullptr, vp, rh,
                                                        kSame ? M0 : M[i], kSame ? r00 : r0[i],
                                                        dx, dv, ds, dr);
   };
-  // The vectors start where the outputs (dx + i, and the state's fields when n is a multiple
-  // of kW) lie on a kW-double boundary: particles [i0, ia) one by one.
-  const std::size_t ia = std::min(
-      i1, i0 + (W - (reinterpret_cast<std::uintptr_t>(dx + i0) / sizeof(double)) % W) % W);
-  const std::size_t iv = ia + (i1 - ia) / W * W;  // vectors in [ia, iv), then one by one
-  // The terms of the pairs (i, i + d) of the vector before the first one: lanes of the
-  // particles ia - B .. ia - 1 (pairs at fixed offsets, as in uniform_sums_at; particles from
-  // i0 - B on have them), zero elsewhere (never read: a term is read at most B lanes back).
-  V Ps[B], Pv[B];
-  for (std::size_t d = 1; d <= B; ++d) Ps[d - 1] = V{}, Pv[d - 1] = V{};
-  for (std::size_t l = W - B; l < W; ++l) {
-    const std::size_t k = ia - (W - l);
-    for (std::size_t d = 1; d <= B; ++d) {
-      const double w = pw[s0 + B * (k - i0) + d - 1];  // k < i0 too: unsigned, wraps exactly
-      Ps[d - 1][l] = -(sp[k + d] - sp[k]) * w;  // paper eqs. 1, 3
-      Pv[d - 1][l] = -(vp[k + d] - vp[k]) * w;  // paper eq. 1
-    }
-  }
+  const std::size_t ia = aligned_start<kW>(i0, i1, dx);
+  const std::size_t iv = ia + (i1 - ia) / W * W;  // vectors in [ia, iv)
+  DifferenceSums<V, B, kKick, kDrift> sums(i0, ia, s0, pw, sp, vp);
   // Blocks of kFuseBlock particles from ia (the first block also takes [i0, ia)), their
   // volumes V_k = m_k / rho_k in the scratch, k from the block's first particle - B.
   for (std::size_t b0 = i0; b0 < i1;) {
@@ -828,49 +892,132 @@ template <int kW, std::size_t B, bool kKick, bool kDrift, bool kSame>
     std::size_t i = b0;
     for (; i < std::min(b1, ia); ++i) one(i, lo);
     for (; i < std::min(b1, iv); i += W) {
-      V w[B];
-      weights(s0 + B * (i - i0), w);
-      V Ds[B], Dv[B];
-      const V si = load(sp + i), vi = load(vp + i);
-      for (std::size_t d = 1; d <= B; ++d) {
-        if constexpr (kKick) Ds[d - 1] = -(load(sp + i + d) - si) * w[d - 1];  // eqs. 1, 3
-        if constexpr (kDrift) Dv[d - 1] = -(load(vp + i + d) - vi) * w[d - 1];  // eq. 1
-      }
-      V g = V{}, e = V{};  // the sums grad, grad_v (0 + terms, as in uniform_sums_at)
-      if constexpr (B == 2) {
-        const V vk = load(scratch + (i - 2 - lo));  // V_k, k = i - 2
-        if constexpr (kKick) g = g + vk * before.template operator()<2>(Ps[1], Ds[1]);
-        if constexpr (kDrift) e = e + vk * before.template operator()<2>(Pv[1], Dv[1]);
-      }
-      {
-        const V vk = load(scratch + (i - 1 - lo));
-        if constexpr (kKick) g = g + vk * before.template operator()<1>(Ps[0], Ds[0]);
-        if constexpr (kDrift) e = e + vk * before.template operator()<1>(Pv[0], Dv[0]);
-      }
-      for (std::size_t d = 1; d <= B; ++d) {
-        const V vj = load(scratch + (i + d - lo));
-        if constexpr (kKick) g = g + vj * Ds[d - 1];
-        if constexpr (kDrift) e = e + vj * Dv[d - 1];
-      }
-      for (std::size_t d = 0; d < B; ++d) {
-        if constexpr (kKick) Ps[d] = Ds[d];
-        if constexpr (kDrift) Pv[d] = Dv[d];
-      }
+      V g, e;
+      sums.next(i, s0 + B * (i - i0), pw, sp, vp, scratch, lo, g, e);
       // derivatives_at (difference form, L = 1): one 1/rho for both uses
-      const V rhi = load(rh + i);
-      const V inv_rho = splat(1.0) / rhi;                // m^3/kg
-      if constexpr (kKick) store(dv + i, g * inv_rho);  // m/s^2, paper eq. 3
+      const V rhi = vload<V>(rh + i);
+      const V inv_rho = splat(1.0) / rhi;                   // m^3/kg
+      if constexpr (kKick) vstore<V>(dv + i, g * inv_rho);  // m/s^2, paper eq. 3
       if constexpr (kDrift) {
-        store(dx + i, vi);  // m/s
-        const V Mi = kSame ? splat(M0) : load(M + i), r0i = kSame ? splat(r00) : load(r0 + i);
-        store(ds + i, Mi * (r0i * inv_rho) * e);  // Pa/s
-        store(dr + i, -rhi * e);                  // kg/(m^3 s)
+        vstore<V>(dx + i, vload<V>(vp + i));  // m/s
+        const V Mi = kSame ? splat(M0) : vload<V>(M + i);
+        const V r0i = kSame ? splat(r00) : vload<V>(r0 + i);
+        vstore<V>(ds + i, Mi * (r0i * inv_rho) * e);  // Pa/s
+        vstore<V>(dr + i, -rhi * e);                  // kg/(m^3 s)
       }
+      (void)g, (void)e;
     }
-    for (; i < b1; ++i) one(i, lo);  // the run's last particles, fewer than a vector
+    for (; i < b1; ++i) one(i, lo);
     b0 = b1;
   }
-  (void)M0, (void)r00, (void)Ps, (void)Pv;
+  (void)M0, (void)r00;
+}
+
+/// pair_sums_uniform_body for bands B = 1, 2 in explicit vectors of kW lanes (the corrected
+/// difference form, and runs among ghost sources): the sums of DifferenceSums, stored.
+template <int kW, std::size_t B, bool kKick, bool kDrift>
+[[gnu::always_inline]] inline void pair_sums_uniform_vec_body(
+    std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
+    const double* __restrict vol, const double* __restrict sp, const double* __restrict vp,
+    double* __restrict gr, double* __restrict gv) {
+  using V = typename Lanes<kW>::V;
+  constexpr std::size_t W = kW;
+  const auto one = [&](std::size_t i) FCTLAB_SIMD_INLINE {  // scalar form
+    double gi, di;
+    uniform_sums_at<B, kKick, kDrift>(i, s0 + B * (i - i0), pw, vol, 0, sp, vp, gi, di);
+    if constexpr (kKick) gr[i] = gi;
+    if constexpr (kDrift) gv[i] = di;
+    (void)gi, (void)di;
+  };
+  const std::size_t ia = aligned_start<kW>(i0, i1, kKick ? gr : gv);
+  const std::size_t iv = ia + (i1 - ia) / W * W;
+  DifferenceSums<V, B, kKick, kDrift> sums(i0, ia, s0, pw, sp, vp);
+  std::size_t i = i0;
+  for (; i < ia; ++i) one(i);
+  for (; i < iv; i += W) {
+    V g, e;
+    sums.next(i, s0 + B * (i - i0), pw, sp, vp, vol, 0, g, e);
+    if constexpr (kKick) vstore<V>(gr + i, g);
+    if constexpr (kDrift) vstore<V>(gv + i, e);
+    (void)g, (void)e;
+  }
+  for (; i < i1; ++i) one(i);
+}
+
+/// The gradient correction's sums n_i = sum_j V_j (x_j - x_i) G_ij = sum_j V_j (-r_ij dW_ij)
+/// (evaluate, step 2) over a uniform run [i0, i1) of band B = 1, 2 in vectors of kW lanes, the
+/// same numbers bit for bit: as in fused_uniform_vec_body, each pair's term -r dW (the same
+/// number at its two ends) is formed once and read by the pair's second particle from the
+/// lanes before, and each sum takes its terms in the general loop's order (0 + the pairs
+/// (k, i), k = i - B .. i - 1, then (i, j), j = i + 1 .. i + B).
+template <int kW, std::size_t B>
+[[gnu::always_inline]] inline void correction_sums_vec_body(
+    std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pr,
+    const double* __restrict pw, const double* __restrict vol, double* __restrict nm) {
+  static_assert((B == 1 || B == 2) && kW >= static_cast<int>(B));
+  using V = typename Lanes<kW>::V;
+  constexpr std::size_t W = kW;
+  const auto one = [&](std::size_t i) FCTLAB_SIMD_INLINE {  // the general loop's particle i
+    const std::size_t S = s0 + B * (i - i0);
+    double ni = 0.0;
+    for (std::size_t d = B; d >= 1; --d) {
+      const std::size_t q = S - (B - 1) * d - 1;  // pair (i - d, i)
+      ni += vol[i - d] * (-pr[q] * pw[q]);
+    }
+    for (std::size_t d = 1; d <= B; ++d) {
+      const std::size_t q = S + d - 1;  // pair (i, i + d)
+      ni += vol[i + d] * (-pr[q] * pw[q]);
+    }
+    nm[i] = ni;
+  };
+  const std::size_t ia = aligned_start<kW>(i0, i1, nm);
+  const std::size_t iv = ia + (i1 - ia) / W * W;
+  V Pp[B];  // the terms of the pairs (k, k + d) of the vector before (lanes ia - B .. ia - 1)
+  for (std::size_t d = 1; d <= B; ++d) Pp[d - 1] = V{};
+  for (std::size_t l = W - B; l < W; ++l) {
+    const std::size_t k = ia - (W - l);
+    for (std::size_t d = 1; d <= B; ++d) {
+      const std::size_t q = s0 + B * (k - i0) + d - 1;  // k < i0 too: unsigned, wraps exactly
+      Pp[d - 1][l] = -pr[q] * pw[q];
+    }
+  }
+  std::size_t i = i0;
+  for (; i < ia; ++i) one(i);
+  for (; i < iv; i += W) {
+    const std::size_t S = s0 + B * (i - i0);
+    V r[B], w[B], P[B];
+    pair_vectors<B>(pr, S, r);
+    pair_vectors<B>(pw, S, w);
+    for (std::size_t d = 0; d < B; ++d) P[d] = -r[d] * w[d];  // -r dW of the pairs (i, i + d)
+    V ni = V{};
+    if constexpr (B == 2) ni = ni + vload<V>(vol + i - 2) * lanes_before<2>(Pp[1], P[1]);
+    ni = ni + vload<V>(vol + i - 1) * lanes_before<1>(Pp[0], P[0]);
+    for (std::size_t d = 1; d <= B; ++d) ni = ni + vload<V>(vol + i + d) * P[d - 1];
+    vstore<V>(nm + i, ni);
+    for (std::size_t d = 0; d < B; ++d) Pp[d] = P[d];
+  }
+  for (; i < i1; ++i) one(i);
+}
+
+template <std::size_t B, bool kKick, bool kDrift>
+void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
+  const std::size_t s0 = p.start[i0];
+  if constexpr (B <= 2) {
+    const auto body = [&](auto lanes) FCTLAB_SIMD_INLINE {
+      pair_sums_uniform_vec_body<decltype(lanes)::value, B, kKick, kDrift>(
+          i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
+    };
+    if (p.n <= kFusedWideMaxParticles) {
+      simd::dispatch_lanes<simd::Isa::avx512>(body);
+    } else {
+      simd::dispatch_lanes<kSphIsa>(body);
+    }
+  } else {
+    simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
+      pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad,
+                                               p.grad_v);
+    });
+  }
 }
 
 template <std::size_t B, bool kKick, bool kDrift, bool kSame>
@@ -1059,16 +1206,41 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
   // 2. Gradient correction L_i = 1 / sum_j V_j (x_j - x_i) G_ij (= 1 / sum_j V_j r (-w)).
   if constexpr (kCorrected) {
     double* __restrict nm = norm_.data();
-    for (std::size_t i = 0; i < n; ++i) {  // gathered, as the pair sums of step 3
-      double ni = 0.0;
-      for (std::size_t k = first[i]; k < i; ++k) {
-        const std::size_t q = start[k] + (i - k - 1);
-        ni += vol[k] * (-pr[q] * pw[q]);
+    const auto general = [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i < i1; ++i) {  // gathered, as the pair sums of step 3
+        double ni = 0.0;
+        for (std::size_t k = first[i]; k < i; ++k) {
+          const std::size_t q = start[k] + (i - k - 1);
+          ni += vol[k] * (-pr[q] * pw[q]);
+        }
+        std::size_t j = i + 1;
+        for (std::size_t q = start[i]; q < start[i + 1]; ++q, ++j) {
+          ni += vol[j] * (-pr[q] * pw[q]);
+        }
+        nm[i] = ni;
       }
-      std::size_t j = i + 1;
-      for (std::size_t q = start[i]; q < start[i + 1]; ++q, ++j) ni += vol[j] * (-pr[q] * pw[q]);
-      nm[i] = ni;
+    };
+    // Uniform runs of bands 1 and 2 in vectors (correction_sums_vec_body), the rest gathered.
+    std::size_t done = 0;  // particles [0, done) have their sums
+    for (const UniformRun& run : uniform_runs_) {
+      if (run.width > 2) continue;
+      general(done, run.begin);
+      const auto body = [&](auto lanes) FCTLAB_SIMD_INLINE {
+        constexpr int kW = decltype(lanes)::value;
+        if (run.width == 1) {
+          correction_sums_vec_body<kW, 1>(run.begin, run.end, start[run.begin], pr, pw, vol, nm);
+        } else {
+          correction_sums_vec_body<kW, 2>(run.begin, run.end, start[run.begin], pr, pw, vol, nm);
+        }
+      };
+      if (n <= kFusedWideMaxParticles) {
+        simd::dispatch_lanes<simd::Isa::avx512>(body);
+      } else {
+        simd::dispatch_lanes<kSphIsa>(body);
+      }
+      done = run.end;
     }
+    general(done, n);
     for (GhostSet* g : active_ghosts_) {
       const int c = g->count();
       for (int a = 0; a < c; ++a) {

@@ -391,7 +391,7 @@ method: {discretisation: sph, spacing: 2e-4}
   }
 }
 
-TEST(Sph, FusedVectorPassGivesTheGeneralLoopsBitsAtEveryLengthAndAlignment) {
+TEST(Sph, VectorPairSumsGiveTheGeneralLoopsBitsAtEveryLengthAndAlignment) {
   // The fused pass of bands 1 and 2 runs in vectors of 2, 4 or 8 lanes (by instruction set),
   // from the first particle whose outputs lie on a vector boundary, the particles before and
   // after one by one, the terms of a pair formed once and read by its second particle from
@@ -400,7 +400,7 @@ TEST(Sph, FusedVectorPassGivesTheGeneralLoopsBitsAtEveryLengthAndAlignment) {
   // reads each particle's modulus), h = 0.7 dx (band 1) and 1.2 dx (band 2), a state with
   // every field varying, outputs at 8 offsets of a vector boundary: the right-hand side and
   // its kick and drift parts must be bitwise those of the general loop on every instruction
-  // set.
+  // set. With the gradient correction (no fused pass) the same for its vectorised sums.
   const std::string one = R"(scene: bar
 materials:
   steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
@@ -427,16 +427,19 @@ method: {discretisation: sph, spacing: 1e-4}
   for (const std::string* text : {&one, &two}) {
     for (const std::string h : {"0.7", "1.2"}) {
       for (int extra = 0; extra <= 8; ++extra) {
+       for (const bool corrected : {false, true}) {
         const std::vector<std::string> o = {
             "method.sph.h_over_dx=" + h,
             text == &one ? fmt::format("bodies.0.to={:.4f}", 0.0297 + 1e-4 * extra)
-                         : fmt::format("bodies.1.to={:.4f}", 0.0097 + 1e-4 * extra)};
-        SCOPED_TRACE(o[0] + " " + o[1]);
+                         : fmt::format("bodies.1.to={:.4f}", 0.0097 + 1e-4 * extra),
+            fmt::format("method.sph.gradient_correction={}", corrected)};
+        SCOPED_TRACE(o[0] + " " + o[1] + " " + o[2]);
         auto fast = build(o, *text);
         auto general = build(o, *text);
         general->sph->set_uniform_runs(false);
         const std::size_t n = fast->sph->particles().size();
-        ASSERT_GT(fast->sph->fused_particle_count(), n / 2);
+        if (!corrected) ASSERT_GT(fast->sph->fused_particle_count(), n / 2);
+        ASSERT_GT(fast->sph->uniform_run_count(), 0u);
         std::vector<double> y(fast->d->size());
         fast->d->initial_state(y);
         const double dx = 1e-4;
@@ -471,6 +474,7 @@ method: {discretisation: sph, spacing: 1e-4}
             }
           }
         });
+       }
       }
     }
   }
