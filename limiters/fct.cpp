@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "core/simd.hpp"
+#include "core/simd_vec.hpp"
 
 namespace fctlab::limiters {
 namespace {
@@ -345,44 +346,15 @@ template <bool kUnit, bool kWidened, bool kSignFromDiffused, bool kPrelimit>
 // vmin and vmax are those selects lane by lane (the same result, NaN and signed zeros
 // included), std::abs clears the sign bit, as vabs does.
 // (GCC's -Wpsabi note on these vectors is silenced for this file in limiters/CMakeLists.txt.)
-template <int kW>
-struct Vec;
-template <>
-struct Vec<2> {
-  typedef double d __attribute__((vector_size(16)));
-  typedef long long i __attribute__((vector_size(16)));
-};
-template <>
-struct Vec<4> {
-  typedef double d __attribute__((vector_size(32)));
-  typedef long long i __attribute__((vector_size(32)));
-};
-template <>
-struct Vec<8> {
-  typedef double d __attribute__((vector_size(64)));
-  typedef long long i __attribute__((vector_size(64)));
-};
-
-template <class V>
-[[gnu::always_inline]] inline V vload(const double* p) {
-  V v;
-  __builtin_memcpy(&v, p, sizeof v);
-  return v;
-}
-template <class V>
-[[gnu::always_inline]] inline void vstore(double* p, V v) {
-  __builtin_memcpy(p, &v, sizeof v);
-}
-/// x in every lane, bit for bit. (The former V{} + x gave +0.0 for x = -0.0: +0 + -0 is +0.
-/// correct_fused's first F^c_{k0-1} and loop A's first F_{ia0-1} come through here, and a
-/// -0.0 there changed the sign of a zero V^{n+1}, e.g. -0 - (-0 - +0) = +0 where the reference
-/// has -0 - (-0 - -0) = -0; tests/test_fct.cpp, FctStreaming.*SignedZeros*.)
-template <class V>
-[[gnu::always_inline]] inline V vbroadcast(double x) {
-  V v;
-  for (std::size_t i = 0; i < sizeof(V) / sizeof(double); ++i) v[i] = x;
-  return v;
-}
+// Vec, vload, vstore: core/simd_vec.hpp.
+using simd::Vec;
+using simd::vload;
+using simd::vstore;
+/// vbroadcast(x): x in every lane, bit for bit. (The former V{} + x gave +0.0 for x = -0.0:
+/// +0 + -0 is +0. correct_fused's first F^c_{k0-1} and loop A's first F_{ia0-1} come through
+/// here, and a -0.0 there changed the sign of a zero V^{n+1}, e.g. -0 - (-0 - +0) = +0 where
+/// the reference has -0 - (-0 - -0) = -0; tests/test_fct.cpp, FctStreaming.*SignedZeros*.)
+using simd::vbroadcast;
 /// vbroadcast(x), hidden from GCC's constant propagation (the value is unchanged): with a
 /// constant operand GCC 12 expands the select of vmin / vmax as a comparison and a blend (for
 /// 0, a comparison and a zeroing move), two vector operations, where with a register operand

@@ -12,6 +12,7 @@
 
 #include "core/errors.hpp"
 #include "core/simd.hpp"
+#include "core/simd_vec.hpp"
 #include "limiters/fct_params.hpp"
 
 namespace fctlab::sph {
@@ -723,34 +724,11 @@ template <std::size_t B, bool kKick, bool kDrift, bool kSame>
   }
   (void)M0, (void)r00;
 }
-/// Vectors of kW doubles (GCC vector extensions): the element-wise operations of the scalar
-/// code, each lane rounding as the scalar operation does.
-template <int kW>
-struct Lanes;
-template <>
-struct Lanes<2> {
-  typedef double V __attribute__((vector_size(16)));
-};
-template <>
-struct Lanes<4> {
-  typedef double V __attribute__((vector_size(32)));
-};
-template <>
-struct Lanes<8> {
-  typedef double V __attribute__((vector_size(64)));
-};
-template <class V>
-inline constexpr int kLanesOf = sizeof(V) / sizeof(double);
-template <class V>
-[[gnu::always_inline]] inline V vload(const double* q) {
-  V x;
-  __builtin_memcpy(&x, q, sizeof x);
-  return x;
-}
-template <class V>
-[[gnu::always_inline]] inline void vstore(double* q, V x) {
-  __builtin_memcpy(q, &x, sizeof x);
-}
+// Explicit vectors (core/simd_vec.hpp) for the pair sums of bands 1 and 2 below.
+using simd::kLanesOf;
+using simd::vbroadcast;
+using simd::vload;
+using simd::vstore;
 /// The lanes of the particles c before those of cur, from prev (the vector before cur).
 template <int c, class V>
 [[gnu::always_inline]] inline V lanes_before(V prev, V cur) {
@@ -866,13 +844,8 @@ template <int kW, std::size_t B, bool kKick, bool kDrift, bool kSame>
     double* __restrict dx, double* __restrict dv, double* __restrict ds, double* __restrict dr,
     double* __restrict scratch) {
   static_assert(kFuseBlock % kW == 0);
-  using V = typename Lanes<kW>::V;
+  using V = typename simd::Vec<kW>::d;
   constexpr std::size_t W = kW;
-  const auto splat = [](double x) FCTLAB_SIMD_INLINE {
-    V y;
-    for (int l = 0; l < kW; ++l) y[l] = x;  // bit for bit (signed zeros kept)
-    return y;
-  };
   const double M0 = M[i0], r00 = r0[i0];  // Pa, kg/m^3 (kSame)
   const auto one = [&](std::size_t i, std::size_t lo) FCTLAB_SIMD_INLINE {  // scalar form
     double gi, di;
@@ -896,12 +869,12 @@ template <int kW, std::size_t B, bool kKick, bool kDrift, bool kSame>
       sums.next(i, s0 + B * (i - i0), pw, sp, vp, scratch, lo, g, e);
       // derivatives_at (difference form, L = 1): one 1/rho for both uses
       const V rhi = vload<V>(rh + i);
-      const V inv_rho = splat(1.0) / rhi;                   // m^3/kg
+      const V inv_rho = vbroadcast<V>(1.0) / rhi;                   // m^3/kg
       if constexpr (kKick) vstore<V>(dv + i, g * inv_rho);  // m/s^2, paper eq. 3
       if constexpr (kDrift) {
         vstore<V>(dx + i, vload<V>(vp + i));  // m/s
-        const V Mi = kSame ? splat(M0) : vload<V>(M + i);
-        const V r0i = kSame ? splat(r00) : vload<V>(r0 + i);
+        const V Mi = kSame ? vbroadcast<V>(M0) : vload<V>(M + i);
+        const V r0i = kSame ? vbroadcast<V>(r00) : vload<V>(r0 + i);
         vstore<V>(ds + i, Mi * (r0i * inv_rho) * e);  // Pa/s
         vstore<V>(dr + i, -rhi * e);                  // kg/(m^3 s)
       }
@@ -920,7 +893,7 @@ template <int kW, std::size_t B, bool kKick, bool kDrift>
     std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pw,
     const double* __restrict vol, const double* __restrict sp, const double* __restrict vp,
     double* __restrict gr, double* __restrict gv) {
-  using V = typename Lanes<kW>::V;
+  using V = typename simd::Vec<kW>::d;
   constexpr std::size_t W = kW;
   const auto one = [&](std::size_t i) FCTLAB_SIMD_INLINE {  // scalar form
     double gi, di;
@@ -955,7 +928,7 @@ template <int kW, std::size_t B>
     std::size_t i0, std::size_t i1, std::size_t s0, const double* __restrict pr,
     const double* __restrict pw, const double* __restrict vol, double* __restrict nm) {
   static_assert((B == 1 || B == 2) && kW >= static_cast<int>(B));
-  using V = typename Lanes<kW>::V;
+  using V = typename simd::Vec<kW>::d;
   constexpr std::size_t W = kW;
   const auto one = [&](std::size_t i) FCTLAB_SIMD_INLINE {  // the general loop's particle i
     const std::size_t S = s0 + B * (i - i0);
@@ -999,6 +972,16 @@ template <int kW, std::size_t B>
   for (; i < i1; ++i) one(i);
 }
 
+/// f(lanes) in the width of kFusedWideMaxParticles' rule for an operator of n particles.
+template <class F>
+void dispatch_pair_lanes(std::size_t n, const F& f) {
+  if (n <= kFusedWideMaxParticles) {
+    simd::dispatch_lanes<simd::Isa::avx512>(f);
+  } else {
+    simd::dispatch_lanes<kSphIsa>(f);
+  }
+}
+
 template <std::size_t B, bool kKick, bool kDrift>
 void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
   const std::size_t s0 = p.start[i0];
@@ -1007,11 +990,7 @@ void pair_sums_uniform(std::size_t i0, std::size_t i1, const PairSums& p) {
       pair_sums_uniform_vec_body<decltype(lanes)::value, B, kKick, kDrift>(
           i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad, p.grad_v);
     };
-    if (p.n <= kFusedWideMaxParticles) {
-      simd::dispatch_lanes<simd::Isa::avx512>(body);
-    } else {
-      simd::dispatch_lanes<kSphIsa>(body);
-    }
+    dispatch_pair_lanes(p.n, body);
   } else {
     simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
       pair_sums_uniform_body<B, kKick, kDrift>(i0, i1, s0, p.w, p.vol, p.s, p.v, p.grad,
@@ -1030,11 +1009,7 @@ void fused_uniform(std::size_t i0, std::size_t i1, const PairSums& p, const Deri
           i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M, d.rho0, d.dx, d.dv, d.ds, d.drho,
           scratch);
     };
-    if (p.n <= kFusedWideMaxParticles) {
-      simd::dispatch_lanes<simd::Isa::avx512>(body);
-    } else {
-      simd::dispatch_lanes<kSphIsa>(body);
-    }
+    dispatch_pair_lanes(p.n, body);
   } else {
     simd::dispatch<kSphIsa>([&]() FCTLAB_SIMD_INLINE {
       fused_uniform_body<B, kKick, kDrift, kSame>(i0, i1, s0, p.w, p.m, p.rho, p.s, p.v, d.M,
@@ -1233,11 +1208,7 @@ void SphDiscretisation::evaluate(double t, std::span<const double> y, std::span<
           correction_sums_vec_body<kW, 2>(run.begin, run.end, start[run.begin], pr, pw, vol, nm);
         }
       };
-      if (n <= kFusedWideMaxParticles) {
-        simd::dispatch_lanes<simd::Isa::avx512>(body);
-      } else {
-        simd::dispatch_lanes<kSphIsa>(body);
-      }
+      dispatch_pair_lanes(n, body);
       done = run.end;
     }
     general(done, n);
