@@ -438,7 +438,9 @@ method: {discretisation: sph, spacing: 1e-4}
         auto general = build(o, *text);
         general->sph->set_uniform_runs(false);
         const std::size_t n = fast->sph->particles().size();
-        if (!corrected) ASSERT_GT(fast->sph->fused_particle_count(), n / 2);
+        if (!corrected) {
+          ASSERT_GT(fast->sph->fused_particle_count(), n / 2);
+        }
         ASSERT_GT(fast->sph->uniform_run_count(), 0u);
         std::vector<double> y(fast->d->size());
         fast->d->initial_state(y);
