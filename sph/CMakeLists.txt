@@ -11,5 +11,6 @@ add_library(fctlab_sph
 )
 target_link_libraries(fctlab_sph PUBLIC fctlab_limiters fctlab_core PRIVATE fctlab_warnings)
 # -Wno-psabi: GCC notes that vectors passed by value changed ABI in GCC 4.6; the explicit
-# vectors of sph.cpp's fused pass are always-inline lambdas of that file only (as fct.cpp's).
+# vectors of sph.cpp's pair sums pass only between always-inline functions of that file (as
+# fct.cpp's).
 set_source_files_properties(sph.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi")
