@@ -12,6 +12,7 @@
 #include <cstring>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,11 @@
 
 namespace fctlab {
 namespace {
+
+/// Whether a and b hold the same doubles bit for bit (signed zeros and NaN payloads included).
+bool same(std::span<const double> a, std::span<const double> b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
 
 const std::string kFlyer = std::string(FCTLAB_SOURCE_DIR) + "/studies/scenes/flyer_impact.yaml";
 constexpr double kImpact = 50.0;   // m/s, the flyer's speed
@@ -272,9 +278,6 @@ TEST(Sph, UniformRunLoopsGiveTheBitsOfTheGeneralLoop) {
   // (the interior of each body) and the general gathered loop elsewhere; switched off, every
   // particle takes the general one. Right-hand sides after the impact, and whole runs through
   // the impact and the reflection, must be bitwise the same, for the forms that use them.
-  const auto same = [](std::span<const double> a, std::span<const double> b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-  };
   for (const std::vector<std::string>& o :
        {std::vector<std::string>{}, {"method.sph.gradient_correction=true"},
         {"method.stabilisation=fct", "method.sph.gradient_correction=true"},
@@ -357,9 +360,6 @@ interfaces: bonded
 output: {times: [5e-6]}
 method: {discretisation: sph, spacing: 2e-4}
 )";
-  const auto same = [](std::span<const double> a, std::span<const double> b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-  };
   for (const std::string& length : {std::string("0.02"), std::string("0.02015")}) {  // dx same, not
     SCOPED_TRACE(length);
     auto fast = build({"bodies.1.to=" + length}, scene);
@@ -421,9 +421,6 @@ interfaces: bonded
 output: {times: [1e-6]}
 method: {discretisation: sph, spacing: 1e-4}
 )";
-  const auto same = [](std::span<const double> a, std::span<const double> b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-  };
   for (const std::string* text : {&one, &two}) {
     for (const std::string h : {"0.7", "1.2"}) {
       for (int extra = 0; extra <= 8; ++extra) {
@@ -485,9 +482,6 @@ method: {discretisation: sph, spacing: 1e-4}
 TEST(Sph, EveryInstructionSetGivesTheSameBits) {
   // The vectorised loops (core/simd.hpp: baseline, AVX2, AVX-512 where the CPU has them) must
   // give bitwise the same right-hand sides and whole runs, for the forms whose loops differ.
-  const auto same = [](std::span<const double> a, std::span<const double> b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-  };
   for (const std::vector<std::string>& o :
        {std::vector<std::string>{}, {"method.sph.gradient_correction=true"},
         {"method.stabilisation=fct", "method.spacing=0.25e-3", "method.sph.h_over_dx=1.9"},
