@@ -83,6 +83,20 @@ class Discretisation {
     (void)part;
     rhs(t, y, dydt);
   }
+  /// The leapfrog's update of one part fused with that part's right-hand side: for every
+  /// component i of the part (kick_range() for Part::kick, all the others for Part::drift)
+  ///     y_old[i] = y[i];   y[i] = y[i] + dt * f_i,   f = rhs_part(t, y as on entry, part),
+  /// bitwise what rhs_part followed by that loop gives; the other components of y and y_old
+  /// are left as they are. `scratch` (size() entries, contents unspecified) may serve as
+  /// rhs_part's dydt. Returns false, having done nothing, where the discretisation has no
+  /// fused form (the default); the leapfrog then calls rhs_part and updates y itself. What
+  /// it saves: writing the part of dy/dt and reading it back (fd: 56 of about 270 bytes per
+  /// cell and step; studies/bench/notes.md, tenth session).
+  virtual bool update_part(double t, double dt, std::span<double> y, std::span<double> y_old,
+                           std::span<double> scratch, Part part) {
+    (void)t, (void)dt, (void)y, (void)y_old, (void)scratch, (void)part;
+    return false;
+  }
   /// The largest step that is stable for forward-in-time schemes at Courant number 1, s.
   /// Integrators multiply it by their `cfl`.
   virtual double max_stable_dt(std::span<const double> y) const = 0;

@@ -180,13 +180,20 @@ class Leapfrog final : public FixedStepIntegrator {
         }
       });
     };
+    // A discretisation with a fused form makes each half itself (update_part: the same bits,
+    // without writing dy/dt and reading it back).
+    using Part = Discretisation::Part;
     const FieldRange k = d_->kick_range();
-    d_->rhs_part(t_, y_, f_, Discretisation::Part::kick);
-    update(k.offset, k.offset + k.size);  // kick
-    d_->rhs_part(t_ + dt, y_, f_, Discretisation::Part::drift);
+    if (!d_->update_part(t_, dt, y_, y_old_, f_, Part::kick)) {
+      d_->rhs_part(t_, y_, f_, Part::kick);
+      update(k.offset, k.offset + k.size);  // kick
+    }
+    if (!d_->update_part(t_ + dt, dt, y_, y_old_, f_, Part::drift)) {
+      d_->rhs_part(t_ + dt, y_, f_, Part::drift);
+      update(0, k.offset);  // drift with the new velocities: every field but the kicked one
+      update(k.offset + k.size, n);
+    }
     ++stats_.rhs_evals;  // the kick and drift halves make one full right-hand side
-    update(0, k.offset);  // drift with the new velocities: every field but the kicked one
-    update(k.offset + k.size, n);
   }
 
  private:

@@ -51,6 +51,16 @@ class TimedDiscretisation final : public Discretisation {
     const Timer timer(times_.rhs);
     d_.rhs_part(t, y, dydt, part);
   }
+  /// A fused update is timed as a right-hand side (its update loop is the rhs's own); one
+  /// that declines (false) is not counted, the rhs_part that follows is.
+  bool update_part(double t, double dt, std::span<double> y, std::span<double> y_old,
+                   std::span<double> scratch, Part part) override {
+    const Clock::time_point start = Clock::now();
+    if (!d_.update_part(t, dt, y, y_old, scratch, part)) return false;
+    times_.rhs.seconds += std::chrono::duration<double>(Clock::now() - start).count();
+    ++times_.rhs.calls;
+    return true;
+  }
   double max_stable_dt(std::span<const double> y) const override {
     const Timer timer(times_.stable_step);
     return d_.max_stable_dt(y);

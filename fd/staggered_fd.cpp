@@ -65,6 +65,7 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   velocity_scale_ = scene.velocity_scale();
   // The code path is chosen once: no per-cell test for a disabled viscosity.
   kick_ = viscosity_ ? &StaggeredFd::kick<true> : &StaggeredFd::kick<false>;
+  fused_kick_ = viscosity_ ? &StaggeredFd::kick_impl<true, true> : &StaggeredFd::kick_impl<false, true>;
   build_gather();
 }
 
@@ -176,6 +177,17 @@ void StaggeredFd::initial_state(std::span<double> y) const {
 
 template <bool kViscous>
 void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
+  kick_impl<kViscous, false>(y, dydt, 0.0, nullptr, nullptr);
+}
+
+/// The kick (dv/dt into dydt), or with kFused the leapfrog's kick (update_part): the same
+/// accelerations, and each node's v_old = v, v = v + dt a with a taken from a register on
+/// the node runs (dydt then holds only the edge nodes' a, which the contact reads). The v
+/// that steps 1 and 3 read are all read before step 4 writes any: a v of an edge node
+/// changes only after every a is known, and the runs' a read stresses only.
+template <bool kViscous, bool kFused>
+void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, double dt,
+                            double* v_new, double* v_old) {
   const std::size_t nn = grid_.nodes();
   const double* x = y.data();
   const double* v = y.data() + nn;
@@ -221,11 +233,32 @@ void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
   // 4. Accelerations, m/s^2: the runs' forces scaled in the same loop.
   for (const NodeRun& r : node_runs_) {
     const double* sr = sig - r.offset;  // node i's right cell: sr[i]; left cell: sr[i - 1]
-    for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
+    if constexpr (kFused) {
+      // (The stresses, v and v_old are three disjoint ranges: restrict lets it vectorise.)
+      const double* __restrict sr_ = sr;
+      const double* __restrict im = inv_m;
+      double* __restrict vn = v_new;
+      double* __restrict vo = v_old;
+      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+        for (std::size_t i = r.begin; i < r.end; ++i) {
+          const double ai = ((0.0 - sr_[i - 1]) + sr_[i]) * im[i];  // as below, m/s^2
+          vo[i] = vn[i];
+          vn[i] += dt * ai;  // the leapfrog's kick, m/s
+        }
+      });
+    } else {
+      for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
+    }
   }
   for (const EdgeNode& e : edge_nodes_) a[e.node] *= inv_m[e.node];
   if (!contact_.empty()) contact_.apply(std::span<double>(a, nn));
   for (const HeldNode& h : grid_.held) a[h.node] = 0.0;  // fixed / velocity ends
+  if constexpr (kFused) {
+    for (const EdgeNode& e : edge_nodes_) {
+      v_old[e.node] = v_new[e.node];
+      v_new[e.node] += dt * a[e.node];
+    }
+  }
 }
 
 void StaggeredFd::drift(std::span<const double> y, std::span<double> dydt) const {
@@ -248,6 +281,48 @@ void StaggeredFd::rhs(double, std::span<const double> y, std::span<double> dydt)
   drift(y, dydt);
   ++full_evals_;
   count_evals();
+}
+
+/// The leapfrog's drift (update_part): x_old = x, x = x + dt v (dx/dt = v, as drift copies
+/// it) and s_old = s, s = s + dt M (v_{j+1} - v_j) / dX, the drift's expressions; reads the
+/// kicked v, which it does not change.
+void StaggeredFd::drift_update(double dt, std::span<double> y, std::span<double> y_old) const {
+  const std::size_t nn = grid_.nodes();
+  double* __restrict x = y.data();
+  const double* __restrict v = y.data() + nn;
+  double* __restrict s = y.data() + 2 * nn;
+  double* __restrict x_old = y_old.data();
+  double* __restrict s_old = y_old.data() + 2 * nn;
+  const double* __restrict m_over_dX = grid_.cell_M_over_dX.data();
+  simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+    for (std::size_t i = 0; i < nn; ++i) {
+      x_old[i] = x[i];
+      x[i] += dt * v[i];  // m
+    }
+  });
+  for (const NodeRun& r : cell_runs_) {
+    const double* __restrict vl = v + r.offset;  // v of cell j's left node: vl[j]
+    simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+      for (std::size_t j = r.begin; j < r.end; ++j) {
+        const double dsdt = m_over_dX[j] * (vl[j + 1] - vl[j]);  // as in drift, Pa/s
+        s_old[j] = s[j];
+        s[j] += dt * dsdt;  // Pa
+      }
+    });
+  }
+}
+
+bool StaggeredFd::update_part(double, double dt, std::span<double> y, std::span<double> y_old,
+                              std::span<double> scratch, Part part) {
+  const std::size_t nn = grid_.nodes();
+  if (part == Part::kick) {
+    (this->*fused_kick_)(y, scratch, dt, y.data() + nn, y_old.data() + nn);
+  } else {
+    drift_update(dt, y, y_old);
+  }
+  ++part_evals_;  // as rhs_part
+  count_evals();
+  return true;
 }
 
 void StaggeredFd::rhs_part(double, std::span<const double> y, std::span<double> dydt, Part part) {

@@ -74,6 +74,9 @@ class StaggeredFd final : public Discretisation {
   void initial_state(std::span<double> y) const override;
   void rhs(double t, std::span<const double> y, std::span<double> dydt) override;
   void rhs_part(double t, std::span<const double> y, std::span<double> dydt, Part part) override;
+  /// The leapfrog's kick and drift fused with their right-hand sides (core/discretisation.hpp).
+  bool update_part(double t, double dt, std::span<double> y, std::span<double> y_old,
+                   std::span<double> scratch, Part part) override;
   double max_stable_dt(std::span<const double> y) const override;
   /// IMEX / multirate split (core/discretisation.hpp): the stiff term is the von
   /// Neumann-Richtmyer viscosity's share of the node accelerations, defined as
@@ -128,6 +131,9 @@ class StaggeredFd final : public Discretisation {
   std::vector<double> split_scratch_;  ///< elastic kick for the stiff term (sized once)
   /// The kick kernel, chosen once (with or without viscosity).
   void (StaggeredFd::*kick_)(std::span<const double>, std::span<double>) = nullptr;
+  /// Its fused form (update_part): y, scratch for dydt, dt, v and v_old (y's and y_old's).
+  void (StaggeredFd::*fused_kick_)(std::span<const double>, std::span<double>, double, double*,
+                                   double*) = nullptr;
   /// The kick's node forces gathered per node (build_gather): runs [begin, end) of nodes
   /// whose cells are i-1-offset (left) and i-offset (right), and the other nodes (ends,
   /// separable interface nodes) with their cells (kNoCell: none). build_gather throws
@@ -153,7 +159,11 @@ class StaggeredFd final : public Discretisation {
 
   template <bool kViscous>
   void kick(std::span<const double> y, std::span<double> dydt);
+  template <bool kViscous, bool kFused>
+  void kick_impl(std::span<const double> y, std::span<double> dydt, double dt, double* v_new,
+                 double* v_old);
   void drift(std::span<const double> y, std::span<double> dydt) const;
+  void drift_update(double dt, std::span<double> y, std::span<double> y_old) const;
   void count_evals() { stats_.rhs_evals = full_evals_ + part_evals_ / 2; }
   double momentum(std::span<const double> y) const;
 };

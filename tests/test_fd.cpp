@@ -499,6 +499,66 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
   }
 }
 
+// The leapfrog's fused halves (update_part) against rhs_part followed by the leapfrog's own
+// update loop, bitwise, on every instruction set: the velocities and y_old of the kick range,
+// then x, sigma and their y_old from the kicked state, every other entry left alone.
+TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
+  const std::vector<std::vector<std::string>> cases = {
+      {},
+      {"interfaces=bonded"},
+      {"bodies.0.to=-0.001"},
+      {"boundaries.left=fixed", "boundaries.right={velocity: 3}"},
+      {"interfaces=bonded", "boundaries.left=fixed", "bodies.1.material=steel"},
+      {"method.stabilisation=[viscosity]"},
+      {"method.stabilisation=[viscosity, fct]", "interfaces=bonded", "boundaries.left=fixed"},
+  };
+  using Part = Discretisation::Part;
+  const double sentinel = -7.25;  // y_old entries outside the part must keep it
+  for (const auto& sets : cases) {
+    std::string all;
+    for (const auto& x : sets) all += x + " ";
+    FdRun r(sets);
+    r.advance(2e-6);  // contact statuses decided, waves under way
+    const std::size_t nn = r.fd->grid().nodes(), n = r.d->size();
+    std::vector<double> y(r.y().begin(), r.y().end());
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1e8, 1e8), dv(-5.0, 5.0);
+    for (std::size_t j = 2 * nn; j < n; ++j) y[j] += j % 13 == 0 ? 0.0 : u(rng);  // Pa
+    for (std::size_t i = nn; i < 2 * nn; ++i) y[i] += i % 17 == 0 ? 0.0 : dv(rng);  // m/s
+    const double t = 2e-6, dt = 0.4 * r.d->max_stable_dt(y);
+    simd::for_each_isa([&](simd::Isa isa) {
+      std::vector<double> ref = y, ref_old(n, sentinel), f(n);
+      std::vector<double> got = y, got_old(n, sentinel);
+      std::vector<double> scratch(n, std::numeric_limits<double>::quiet_NaN());
+      const auto update = [&](std::size_t i0, std::size_t i1) {  // the leapfrog's loop
+        for (std::size_t i = i0; i < i1; ++i) {
+          ref_old[i] = ref[i];
+          ref[i] += dt * f[i];
+        }
+      };
+      r.d->rhs_part(t, ref, f, Part::kick);
+      update(nn, 2 * nn);
+      ASSERT_TRUE(r.d->update_part(t, dt, got, got_old, scratch, Part::kick));
+      const auto differing = [&]() {
+        long d = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          d += std::memcmp(&got[i], &ref[i], sizeof(double)) != 0;
+          d += std::memcmp(&got_old[i], &ref_old[i], sizeof(double)) != 0;
+        }
+        return d;
+      };
+      EXPECT_EQ(differing(), 0) << "kick, " << simd::isa_name(isa) << ", sets: " << all;
+      std::fill(f.begin(), f.end(), std::numeric_limits<double>::quiet_NaN());
+      r.d->rhs_part(t + dt, ref, f, Part::drift);
+      update(0, nn);
+      update(2 * nn, n);
+      ASSERT_TRUE(r.d->update_part(t + dt, dt, got, got_old, scratch, Part::drift));
+      EXPECT_EQ(differing(), 0) << "drift, " << simd::isa_name(isa) << ", sets: " << all;
+      EXPECT_NE(std::memcmp(ref.data(), y.data(), n * sizeof(double)), 0);  // it moved
+    });
+  }
+}
+
 TEST(FdContact, BodiesApartCloseAndImpact) {
   // The flyer starts 0.1 mm away: the gap closes at t = 1e-4 / 50 = 2 us (an inelastic merge
   // of the two end nodes in post_step), then the same impact as before follows, 2 us late.
