@@ -87,8 +87,10 @@ class Discretisation {
   /// component i of the part (kick_range() for Part::kick, all the others for Part::drift)
   ///     y_old[i] = y[i];   y[i] = y[i] + dt * f_i,   f = rhs_part(t, y as on entry, part),
   /// bitwise what rhs_part followed by that loop gives; the other components of y and y_old
-  /// are left as they are. `scratch` (size() entries, contents unspecified) may serve as
-  /// rhs_part's dydt. Returns false, having done nothing, where the discretisation has no
+  /// are left as they are. The y_old[i] = y[i] may be left out for components that
+  /// post_step does not read (y_old's only reader after a leapfrog step: it is y^n for the
+  /// post-step, Integrator::step). `scratch` (size() entries, contents unspecified) may serve
+  /// as rhs_part's dydt. Returns false, having done nothing, where the discretisation has no
   /// fused form (the default); the leapfrog then calls rhs_part and updates y itself. What
   /// it saves: writing the part of dy/dt and reading it back (fd: 56 of about 270 bytes per
   /// cell and step; studies/bench/notes.md, tenth session).

@@ -65,6 +65,7 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   velocity_scale_ = scene.velocity_scale();
   // The code path is chosen once: no per-cell test for a disabled viscosity.
   kick_ = viscosity_ ? &StaggeredFd::kick<true> : &StaggeredFd::kick<false>;
+  old_ = {fct_.has_value() || !grid_.held.empty(), fct_.has_value()};  // post_step's reads
   fused_kick_ = viscosity_ ? &StaggeredFd::kick_impl<true, true> : &StaggeredFd::kick_impl<false, true>;
   build_gather();
 }
@@ -239,13 +240,21 @@ void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, d
       const double* __restrict im = inv_m;
       double* __restrict vn = v_new;
       double* __restrict vo = v_old;
-      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-        for (std::size_t i = r.begin; i < r.end; ++i) {
-          const double ai = ((0.0 - sr_[i - 1]) + sr_[i]) * im[i];  // as below, m/s^2
-          vo[i] = vn[i];
-          vn[i] += dt * ai;  // the leapfrog's kick, m/s
-        }
-      });
+      if (vo) {
+        simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+          for (std::size_t i = r.begin; i < r.end; ++i) {
+            const double ai = ((0.0 - sr_[i - 1]) + sr_[i]) * im[i];  // as below, m/s^2
+            vo[i] = vn[i];
+            vn[i] += dt * ai;  // the leapfrog's kick, m/s
+          }
+        });
+      } else {  // (v_old not kept: post_step does not read it)
+        simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+          for (std::size_t i = r.begin; i < r.end; ++i) {
+            vn[i] += dt * (((0.0 - sr_[i - 1]) + sr_[i]) * im[i]);
+          }
+        });
+      }
     } else {
       for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
     }
@@ -255,7 +264,7 @@ void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, d
   for (const HeldNode& h : grid_.held) a[h.node] = 0.0;  // fixed / velocity ends
   if constexpr (kFused) {
     for (const EdgeNode& e : edge_nodes_) {
-      v_old[e.node] = v_new[e.node];
+      if (v_old) v_old[e.node] = v_new[e.node];
       v_new[e.node] += dt * a[e.node];
     }
   }
@@ -283,32 +292,35 @@ void StaggeredFd::rhs(double, std::span<const double> y, std::span<double> dydt)
   count_evals();
 }
 
-/// The leapfrog's drift (update_part): x_old = x, x = x + dt v (dx/dt = v, as drift copies
-/// it) and s_old = s, s = s + dt M (v_{j+1} - v_j) / dX, the drift's expressions; reads the
-/// kicked v, which it does not change.
+/// The leapfrog's drift (update_part): x = x + dt v (dx/dt = v, as drift copies it) and
+/// s_old = s (when post_step reads it), s = s + dt M (v_{j+1} - v_j) / dX, the drift's
+/// expressions; reads the kicked v, which it does not change. No x_old: post_step does not
+/// read it.
 void StaggeredFd::drift_update(double dt, std::span<double> y, std::span<double> y_old) const {
   const std::size_t nn = grid_.nodes();
   double* __restrict x = y.data();
   const double* __restrict v = y.data() + nn;
   double* __restrict s = y.data() + 2 * nn;
-  double* __restrict x_old = y_old.data();
   double* __restrict s_old = y_old.data() + 2 * nn;
   const double* __restrict m_over_dX = grid_.cell_M_over_dX.data();
   simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-    for (std::size_t i = 0; i < nn; ++i) {
-      x_old[i] = x[i];
-      x[i] += dt * v[i];  // m
-    }
+    for (std::size_t i = 0; i < nn; ++i) x[i] += dt * v[i];  // m
   });
   for (const NodeRun& r : cell_runs_) {
     const double* __restrict vl = v + r.offset;  // v of cell j's left node: vl[j]
-    simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-      for (std::size_t j = r.begin; j < r.end; ++j) {
-        const double dsdt = m_over_dX[j] * (vl[j + 1] - vl[j]);  // as in drift, Pa/s
-        s_old[j] = s[j];
-        s[j] += dt * dsdt;  // Pa
-      }
-    });
+    if (old_.stress) {
+      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+        for (std::size_t j = r.begin; j < r.end; ++j) {
+          const double dsdt = m_over_dX[j] * (vl[j + 1] - vl[j]);  // as in drift, Pa/s
+          s_old[j] = s[j];
+          s[j] += dt * dsdt;  // Pa
+        }
+      });
+    } else {
+      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+        for (std::size_t j = r.begin; j < r.end; ++j) s[j] += dt * (m_over_dX[j] * (vl[j + 1] - vl[j]));
+      });
+    }
   }
 }
 
@@ -316,7 +328,7 @@ bool StaggeredFd::update_part(double, double dt, std::span<double> y, std::span<
                               std::span<double> scratch, Part part) {
   const std::size_t nn = grid_.nodes();
   if (part == Part::kick) {
-    (this->*fused_kick_)(y, scratch, dt, y.data() + nn, y_old.data() + nn);
+    (this->*fused_kick_)(y, scratch, dt, y.data() + nn, old_.velocity ? y_old.data() + nn : nullptr);
   } else {
     drift_update(dt, y, y_old);
   }

@@ -74,7 +74,8 @@ class StaggeredFd final : public Discretisation {
   void initial_state(std::span<double> y) const override;
   void rhs(double t, std::span<const double> y, std::span<double> dydt) override;
   void rhs_part(double t, std::span<const double> y, std::span<double> dydt, Part part) override;
-  /// The leapfrog's kick and drift fused with their right-hand sides (core/discretisation.hpp).
+  /// The leapfrog's kick and drift fused with their right-hand sides (core/discretisation.hpp);
+  /// y_old gets only what post_step reads: v with FCT or a held end, sigma with FCT, never x.
   bool update_part(double t, double dt, std::span<double> y, std::span<double> y_old,
                    std::span<double> scratch, Part part) override;
   double max_stable_dt(std::span<const double> y) const override;
@@ -131,6 +132,11 @@ class StaggeredFd final : public Discretisation {
   std::vector<double> split_scratch_;  ///< elastic kick for the stiff term (sized once)
   /// The kick kernel, chosen once (with or without viscosity).
   void (StaggeredFd::*kick_)(std::span<const double>, std::span<double>) = nullptr;
+  /// Which blocks of y^n post_step reads (held ends' impulse: v; FCT: v and sigma), so that
+  /// update_part keeps only those.
+  struct OldBlocks {
+    bool velocity = true, stress = true;
+  } old_;
   /// Its fused form (update_part): y, scratch for dydt, dt, v and v_old (y's and y_old's).
   void (StaggeredFd::*fused_kick_)(std::span<const double>, std::span<double>, double, double*,
                                    double*) = nullptr;

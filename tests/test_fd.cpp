@@ -500,8 +500,9 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
 }
 
 // The leapfrog's fused halves (update_part) against rhs_part followed by the leapfrog's own
-// update loop, bitwise, on every instruction set: the velocities and y_old of the kick range,
-// then x, sigma and their y_old from the kicked state, every other entry left alone.
+// update loop, bitwise, on every instruction set: the velocities of the kick range, then x
+// and sigma from the kicked state, every other entry left alone; y_old as the loop's where
+// post_step reads it (v with FCT or a held end, sigma with FCT) and untouched elsewhere.
 TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
   const std::vector<std::vector<std::string>> cases = {
       {},
@@ -511,6 +512,7 @@ TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
       {"interfaces=bonded", "boundaries.left=fixed", "bodies.1.material=steel"},
       {"method.stabilisation=[viscosity]"},
       {"method.stabilisation=[viscosity, fct]", "interfaces=bonded", "boundaries.left=fixed"},
+      {"method.stabilisation=[fct]"},
   };
   using Part = Discretisation::Part;
   const double sentinel = -7.25;  // y_old entries outside the part must keep it
@@ -526,13 +528,18 @@ TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
     for (std::size_t j = 2 * nn; j < n; ++j) y[j] += j % 13 == 0 ? 0.0 : u(rng);  // Pa
     for (std::size_t i = nn; i < 2 * nn; ++i) y[i] += i % 17 == 0 ? 0.0 : dv(rng);  // m/s
     const double t = 2e-6, dt = 0.4 * r.d->max_stable_dt(y);
+    const bool fct = all.find("fct") != std::string::npos;
+    const bool held = all.find("fixed") != std::string::npos || all.find("velocity:") != std::string::npos;
+    const auto kept = [&](std::size_t i) {  // y_old entries that post_step reads
+      return i < nn ? false : i < 2 * nn ? fct || held : fct;
+    };
     simd::for_each_isa([&](simd::Isa isa) {
       std::vector<double> ref = y, ref_old(n, sentinel), f(n);
       std::vector<double> got = y, got_old(n, sentinel);
       std::vector<double> scratch(n, std::numeric_limits<double>::quiet_NaN());
       const auto update = [&](std::size_t i0, std::size_t i1) {  // the leapfrog's loop
         for (std::size_t i = i0; i < i1; ++i) {
-          ref_old[i] = ref[i];
+          if (kept(i)) ref_old[i] = ref[i];  // (the rest stays the sentinel)
           ref[i] += dt * f[i];
         }
       };
