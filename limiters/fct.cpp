@@ -6,6 +6,7 @@
 #include "limiters/fct.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -601,17 +602,36 @@ struct SlidingDeltas {
 /// entries after the loop). `out` holds V~ on entry, and W = V~ in the phoenical form, so
 /// `limit` may read it: each vector reads W_k .. W_{k+kW} before it writes V^{n+1}_k ..
 /// V^{n+1}_{k+kW-1}, and no later vector reads those. Returns the end k0 + kW m.
+/// The next block's inputs (V^n, V~, and the masses unless unit), which correct_fused
+/// prefetches while it works on data already in L1: entry k + kBlock of each array as it
+/// reaches interface k. The block's loop A then finds them in cache, where it had waited on
+/// memory while the fused loop below left it idle (loop A streams, the fused loop computes).
+/// Measured (studies/bench/notes.md, tenth session): BM_StepFd 0.89-0.90x at N = 1e6 / 1e7,
+/// no change within the spread at 1e3 .. 1e5; distances of 256, 1024 and 2048 entries gained
+/// less (0.93-0.95x). Addresses as integers: past the chain's end they are never dereferenced
+/// (a prefetch does not fault), and no pointer is formed beyond the arrays.
+struct NextBlock {
+  std::uintptr_t v_old = 0, v = 0, mass = 0;  // byte address of entry k + kBlock at k = 0; 0: none
+};
+
 template <int kW, bool kUnit, class Limit>
 [[gnu::always_inline]] inline std::ptrdiff_t correct_fused(std::ptrdiff_t k0, std::ptrdiff_t k1,
                                                           const Limit& limit,
                                                           const double* __restrict vb,
                                                           const double* __restrict ms,
-                                                          double* __restrict fc, double* out) {
+                                                          double* __restrict fc, double* out,
+                                                          const NextBlock& next) {
   using V = typename Vec<kW>::d;
   // Only the last lane of the first vector, F^c_{k0-1}, is used.
   Shifted<kW, 1> prev(vbroadcast<V>(fc[k0 - 1]));
   V last{};
   const auto step = [&](std::ptrdiff_t k) {
+    if (next.v) {
+      const std::uintptr_t o = static_cast<std::uintptr_t>(k) * sizeof(double);
+      __builtin_prefetch(reinterpret_cast<const void*>(next.v_old + o));
+      __builtin_prefetch(reinterpret_cast<const void*>(next.v + o));
+      if constexpr (!kUnit) __builtin_prefetch(reinterpret_cast<const void*>(next.mass + o));
+    }
     const V c = limit(k);
     const V dc = c - prev.next(c);  // F^c_i - F^c_{i-1}
     if constexpr (kUnit) {
@@ -808,6 +828,13 @@ template <int kW, bool kUnit, FctLimiter kLimiter, bool kReload = false>
     const idx iv0 = kd0, iv1 = std::min(kd1 + 1, n);
     // Block-local arrays: local index = global index - s + kHalo.
     const idx off = static_cast<idx>(kHalo) - s;
+    NextBlock next;  // (none for the last block)
+    if (e < n) {
+      constexpr auto kAhead = static_cast<std::uintptr_t>(kBlock * sizeof(double));
+      next.v_old = reinterpret_cast<std::uintptr_t>(vo) + kAhead;
+      next.v = reinterpret_cast<std::uintptr_t>(vv) + kAhead;
+      next.mass = kUnit ? 0 : reinterpret_cast<std::uintptr_t>(ms) + kAhead;
+    }
     double* __restrict vbar = vbar_base + off;  // eq. 7
     double* __restrict fc = fc_base + off;      // F^c (eqs. 9, 11)
     // V~_i: from the block's input, or for the halo before it, from tail.
@@ -966,7 +993,7 @@ template <int kW, bool kUnit, FctLimiter kLimiter, bool kReload = false>
       for (idx k = kc0; k < kz0; ++k) fc[k] = limit_one(k);
       before_writing();
       // B' (its last loop) + C fused on [kz0, kf): F^c in registers, V^{n+1} over V~.
-      const idx kf = correct_fused<kW, kUnit>(kz0, kc1, limit, vbar, ms, fc, vv);
+      const idx kf = correct_fused<kW, kUnit>(kz0, kc1, limit, vbar, ms, fc, vv, next);
       for (idx k = kf; k < kc1; ++k) fc[k] = limit_one(k);
       if (kc1 < e) fc[e - 1] = 0.0;  // nor the last
       for (idx i = kf; i < e; ++i) correct_one(i);
@@ -1006,7 +1033,7 @@ template <int kW, bool kUnit, FctLimiter kLimiter, bool kReload = false>
           deltas.advance();
           return c;
         };
-        kf = correct_fused<kW, kUnit>(ki0, ki1, limit, vbar, ms, fc, vv);
+        kf = correct_fused<kW, kUnit>(ki0, ki1, limit, vbar, ms, fc, vv, next);
         limit_interior<kUnit, kWidened, kSfd, kPre>(kf, ki1, eta2, w, vbar, ms, fc);
       };
       if (sign_from_diffused) {
