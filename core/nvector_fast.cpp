@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -320,6 +321,12 @@ double wsqrsum(N_Vector x, N_Vector w) {
     // weights are constant (ErkIntegrator::fixed_step_weights), and ERKStep takes this norm
     // of yn every step.
     const double cw = *c;
+    // Zero weights (the fixed-step adapter's): every (x_i 0)^2 is +0 for a finite x_i, so
+    // the sum is +0, in any order, unless some x_i is infinite or NaN; that check is an OR
+    // of independent lanes, which vectorises, where the sum's dependency chain bound the
+    // norm (perf, BM_StepSundialsSsprk3 at N = 1e5 on the Zen 5: 6.9 % of the step in
+    // this loop). A non-finite x_i takes the sum below: the same bits (NaN included).
+    if (cw == 0.0 && simd::all_finite({xd, static_cast<std::size_t>(len(x))})) return 0.0;
     return sum_of<kSums>(len(x), [&](idx i) {
       const double p = xd[i] * cw;
       return p * p;

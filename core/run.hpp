@@ -85,7 +85,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options);
 void request_interrupt();
 
 /// Whether every value of y is finite (std::isfinite of each), the run loop's per-step test
-/// of the state; written to vectorise (run.cpp).
+/// of the state: simd::all_finite (core/simd.cpp).
 bool all_finite(std::span<const double> y);
 
 }  // namespace fctlab

@@ -16,6 +16,7 @@
 // Why not GCC's target_clones: it does not apply to templates and lambdas, which is where
 // the solvers' loops live (their template parameters choose the physics at compile time).
 
+#include <span>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -38,6 +39,10 @@ Isa current_isa();
 void set_isa(Isa isa);
 /// Every instruction set this CPU supports, narrowest first.
 std::vector<Isa> supported_isas();
+
+/// Whether every value of y is finite (std::isfinite of each), branch-free in the widest
+/// vectors (simd.cpp): the run loop's per-step test of the state, the ERK adapter's norm.
+bool all_finite(std::span<const double> y);
 
 /// f(isa) with dispatch() forced to each supported instruction set in turn, narrowest first;
 /// the choice before the call is restored afterwards, also when f throws (tests comparing

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -278,6 +279,45 @@ std::vector<double> trajectory(const std::string& name, const std::string& yaml,
   rec.all.insert(rec.all.end(), y.begin(), y.end());
   fs::set_deferred_copies(true);
   return rec.all;
+}
+
+// The fixed-step adapter's norm: zero constant weights on a deferred vector take a finiteness
+// check instead of the sum (nvector_fast.cpp, wsqrsum); the norms must be the bits of the
+// same operations on a plain vector with those weights stored, for finite entries (+0) and
+// with an infinity or a NaN anywhere (the sum then runs: NaN, its payload included).
+TEST(DeferredVector, ZeroWeightNormsGiveTheSumsBits) {
+  const fs::Context ctx = new_context();
+  ASSERT_NE(ctx, nullptr);
+  const double nan_payload = std::bit_cast<double>(0x7ff8000000000123ULL);
+  for (const sunindextype n : {1, 7, 37, 1000}) {
+    fs::Vector x(fs::new_deferred_vector(n, ctx.get())), w(N_VClone(x.get()));
+    fs::Vector px(N_VNew_Serial(n, ctx.get()));
+    fs::use_fast_serial_ops(px.get());
+    fs::Vector pw(N_VClone(px.get()));
+    for (const double zero : {0.0, -0.0}) {
+      for (const double odd : {0.0, std::numeric_limits<double>::infinity(),
+                               -std::numeric_limits<double>::infinity(), nan_payload}) {
+        for (const sunindextype at : {sunindextype{0}, n / 2, n - 1}) {
+          {
+            const auto xv = fs::overwrite_view(x.get());
+            const auto pv = fs::view(px.get());
+            for (sunindextype i = 0; i < n; ++i) {
+              xv[static_cast<std::size_t>(i)] = pv[static_cast<std::size_t>(i)] =
+                  (i == at && odd != 0.0) ? odd : 1e3 * std::sin(0.7 * static_cast<double>(i));
+            }
+          }
+          N_VConst(zero, w.get());
+          for (double& v : fs::view(pw.get())) v = zero;
+          const double got[2] = {N_VWrmsNorm(x.get(), w.get()), N_VWL2Norm(x.get(), w.get())};
+          const double want[2] = {N_VWrmsNorm(px.get(), pw.get()), N_VWL2Norm(px.get(), pw.get())};
+          EXPECT_EQ(std::memcmp(got, want, sizeof got), 0)
+              << "n " << n << ", weight " << zero << ", entry " << at << " = " << odd << ": "
+              << got[0] << " against " << want[0];
+          EXPECT_EQ(std::isnan(got[0]), odd != 0.0);
+        }
+      }
+    }
+  }
 }
 
 TEST(DeferredVector, ErkRunsAreBitwiseTheSameWithAndWithout) {
