@@ -87,9 +87,8 @@ class Discretisation {
   /// component i of the part (kick_range() for Part::kick, all the others for Part::drift)
   ///     y_old[i] = y[i];   y[i] = y[i] + dt * f_i,   f = rhs_part(t, y as on entry, part),
   /// bitwise what rhs_part followed by that loop gives; the other components of y and y_old
-  /// are left as they are. The y_old[i] = y[i] may be left out for components that
-  /// post_step does not read (y_old's only reader after a leapfrog step: it is y^n for the
-  /// post-step, Integrator::step). `scratch` (size() entries, contents unspecified) may serve
+  /// are left as they are. The y_old[i] = y[i] may be left out outside the fields of
+  /// post_step_reads_old() (y_old's only reader after a leapfrog step). `scratch` (size() entries, contents unspecified) may serve
   /// as rhs_part's dydt. Returns false, having done nothing, where the discretisation has no
   /// fused form (the default); the leapfrog then calls rhs_part and updates y itself. What
   /// it saves: writing the part of dy/dt and reading it back (fd: 56 of about 270 bytes per
@@ -163,6 +162,11 @@ class Discretisation {
   /// finite-state and energy tests do not see. Called by the run after every step (O(N));
   /// the default accepts every state.
   virtual void check_state(double t, std::span<const double> y) const { (void)t, (void)y; }
+  /// The fields of y_old that post_step reads (as fields() gives them): a leapfrog step keeps
+  /// y^n only on these, its other components are then unspecified. Asked once, when an
+  /// integrator starts (Integrator::init), so it must not change during a run. The default:
+  /// every field.
+  virtual std::vector<FieldRange> post_step_reads_old() const { return fields(); }
   /// True when post_step changes the state (integrators that cannot call it refuse to run).
   virtual bool needs_post_step() const { return false; }
   /// Warnings about running with `integ` at Courant number `cfl` (a stability bound that the

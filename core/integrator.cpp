@@ -158,6 +158,32 @@ class Leapfrog final : public FixedStepIntegrator {
   using FixedStepIntegrator::FixedStepIntegrator;
   std::string name() const override { return "leapfrog"; }
   IntegratorProperties properties() const override { return {1, 2, true, false, true, false}; }
+  void init(Discretisation& d, double t0, std::span<const double> y0) override {
+    FixedStepIntegrator::init(d, t0, y0);
+    // The kick and drift ranges cut where y^n must be kept for the post-step and where not
+    // (Discretisation::post_step_reads_old; e.g. no x and rho for SPH's FCT, nothing
+    // without a post-step): the update loops copy only what is read.
+    const std::size_t n = y_.size();
+    std::vector<char> keep(n, 0);
+    for (const FieldRange& f : d.post_step_reads_old()) {
+      std::fill(keep.begin() + static_cast<std::ptrdiff_t>(std::min(f.offset, n)),
+                keep.begin() + static_cast<std::ptrdiff_t>(std::min(f.offset + f.size, n)), 1);
+    }
+    const auto cut = [&](std::size_t b, std::size_t e, std::vector<Segment>& out) {
+      for (std::size_t i = b; i < e;) {
+        std::size_t j = i;
+        while (j < e && keep[j] == keep[i]) ++j;
+        out.push_back({i, j, keep[i] != 0});
+        i = j;
+      }
+    };
+    const FieldRange k = d.kick_range();
+    kick_.clear();
+    drift_.clear();
+    cut(k.offset, k.offset + k.size, kick_);
+    cut(0, k.offset, drift_);  // every field but the kicked one
+    cut(k.offset + k.size, n, drift_);
+  }
 
  protected:
   void step(double dt) override {
@@ -172,32 +198,44 @@ class Leapfrog final : public FixedStepIntegrator {
     double* __restrict y = y_.data();
     double* __restrict y0 = y_old_.data();
     const double* __restrict f = f_.data();
-    const auto update = [&](std::size_t i0, std::size_t i1) {  // y += dt f on [i0, i1)
-      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-        for (std::size_t i = i0; i < i1; ++i) {
-          y0[i] = y[i];
-          y[i] += dt * f[i];
+    const auto update = [&](const std::vector<Segment>& part) {  // y += dt f on the part
+      for (const Segment& sg : part) {
+        const std::size_t i0 = sg.begin, i1 = sg.end;
+        if (sg.keep) {
+          simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+            for (std::size_t i = i0; i < i1; ++i) {
+              y0[i] = y[i];
+              y[i] += dt * f[i];
+            }
+          });
+        } else {
+          simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+            for (std::size_t i = i0; i < i1; ++i) y[i] += dt * f[i];
+          });
         }
-      });
+      }
     };
     // A discretisation with a fused form makes each half itself (update_part: the same bits,
     // without writing dy/dt and reading it back).
     using Part = Discretisation::Part;
-    const FieldRange k = d_->kick_range();
     if (!d_->update_part(t_, dt, y_, y_old_, f_, Part::kick)) {
       d_->rhs_part(t_, y_, f_, Part::kick);
-      update(k.offset, k.offset + k.size);  // kick
+      update(kick_);
     }
     if (!d_->update_part(t_ + dt, dt, y_, y_old_, f_, Part::drift)) {
       d_->rhs_part(t_ + dt, y_, f_, Part::drift);
-      update(0, k.offset);  // drift with the new velocities: every field but the kicked one
-      update(k.offset + k.size, n);
+      update(drift_);  // with the new velocities
     }
     ++stats_.rhs_evals;  // the kick and drift halves make one full right-hand side
   }
 
  private:
+  struct Segment {
+    std::size_t begin, end;
+    bool keep;  ///< y^n of [begin, end) kept in y_old for the post-step
+  };
   std::vector<double> f_;
+  std::vector<Segment> kick_, drift_;  ///< the kick range, every other component (init)
 };
 
 /// SSPRK2 (Heun; Shu & Osher 1988): y1 = y + dt f(y); y = (y + y1 + dt f(y1)) / 2.

@@ -84,6 +84,7 @@ class TimedDiscretisation final : public Discretisation {
   }
   void check_state(double t, std::span<const double> y) const override { d_.check_state(t, y); }
   bool needs_post_step() const override { return d_.needs_post_step(); }
+  std::vector<FieldRange> post_step_reads_old() const override { return d_.post_step_reads_old(); }
   std::vector<ProfilePoint> profile(std::span<const double> y) const override {
     return d_.profile(y);
   }

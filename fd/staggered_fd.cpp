@@ -152,6 +152,16 @@ std::vector<FieldRange> StaggeredFd::fields() const {
   return {{"position", 0, nn}, {"velocity", nn, nn}, {"stress", 2 * nn, grid_.cells()}};
 }
 
+std::vector<FieldRange> StaggeredFd::post_step_reads_old() const {
+  std::vector<FieldRange> out;
+  for (FieldRange& f : fields()) {
+    if ((f.name == "velocity" && old_.velocity) || (f.name == "stress" && old_.stress)) {
+      out.push_back(std::move(f));
+    }
+  }
+  return out;
+}
+
 void StaggeredFd::initial_state(std::span<double> y) const {
   const std::size_t nn = grid_.nodes();
   std::span<double> x = y.subspan(0, nn), v = y.subspan(nn, nn);

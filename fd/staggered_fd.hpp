@@ -97,6 +97,8 @@ class StaggeredFd final : public Discretisation {
   /// that a scene of another method carries.
   static void read_block(Params& method);
   bool needs_post_step() const override { return fct_.has_value() || !contact_.empty(); }
+  /// v with FCT or a held end (its impulse), sigma with FCT: old_ below.
+  std::vector<FieldRange> post_step_reads_old() const override;
   /// FCT under an explicit Runge-Kutta method: the grid-scale Courant bound (see the .cpp).
   std::vector<std::string> integrator_warnings(const Integrator& integ, double cfl) const override;
   /// A cell compressed below kMinLengthRatio of its reference length, or inverted
@@ -133,7 +135,7 @@ class StaggeredFd final : public Discretisation {
   /// The kick kernel, chosen once (with or without viscosity).
   void (StaggeredFd::*kick_)(std::span<const double>, std::span<double>) = nullptr;
   /// Which blocks of y^n post_step reads (held ends' impulse: v; FCT: v and sigma), so that
-  /// update_part keeps only those.
+  /// update_part keeps only those (post_step_reads_old says the same).
   struct OldBlocks {
     bool velocity = true, stress = true;
   } old_;

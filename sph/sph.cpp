@@ -377,6 +377,11 @@ std::vector<FieldRange> SphDiscretisation::fields() const {
   return {{"position", 0, n_}, {"velocity", n_, n_}, {"stress", 2 * n_, n_}, {"density", 3 * n_, n_}};
 }
 
+std::vector<FieldRange> SphDiscretisation::post_step_reads_old() const {
+  if (!options_.fct) return {};
+  return {{"velocity", n_, n_}, {"stress", 2 * n_, n_}};  // as fields()
+}
+
 void SphDiscretisation::initial_state(std::span<double> y) const {
   for (std::size_t i = 0; i < n_; ++i) {
     y[i] = p_.X[i];

@@ -90,6 +90,8 @@ class SphDiscretisation final : public Discretisation {
   std::string name() const override { return "sph"; }
   std::size_t size() const override { return 4 * n_; }
   std::vector<FieldRange> fields() const override;
+  /// FCT reads V^n of velocity and stress; nothing else reads y_old (core/discretisation.hpp).
+  std::vector<FieldRange> post_step_reads_old() const override;
   FieldRange kick_range() const override { return {"velocity", n_, n_}; }
   void initial_state(std::span<double> y) const override;
   void rhs(double t, std::span<const double> y, std::span<double> dydt) override;

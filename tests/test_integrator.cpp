@@ -51,13 +51,23 @@ class Oscillator final : public Discretisation {
     if (tail_) dydt[2] = y[1];
   }
   double max_stable_dt(std::span<const double>) const override { return 1.0 / w_; }
+  std::vector<FieldRange> post_step_reads_old() const override {
+    if (!reads_v_only) return fields();
+    return {{"v", 1, 1}};
+  }
   void post_step(double t_new, double, std::span<const double> y_old,
                  std::span<double> y_new) override {
     ++post_steps;
     last_post_t = t_new;
     // y_old must be the state the step started from: the previous post-step's output
-    // (bitwise), or the initial state.
-    if (!std::equal(y_old.begin(), y_old.end(), previous.begin())) ++wrong_y_old;
+    // (bitwise), or the initial state; with reads_v_only, on v (the other entries are
+    // unspecified; counted where they are not y^n).
+    if (reads_v_only) {
+      if (y_old[1] != previous[1]) ++wrong_y_old;
+      if (y_old[0] != previous[0]) ++stale_unread;
+    } else if (!std::equal(y_old.begin(), y_old.end(), previous.begin())) {
+      ++wrong_y_old;
+    }
     if (damp) y_new[1] *= 1.0 - 1e-3;  // a correction the next step must start from
     previous.assign(y_new.begin(), y_new.end());
   }
@@ -69,6 +79,8 @@ class Oscillator final : public Discretisation {
   double last_post_t = 0;
   bool damp = false;
   long wrong_y_old = 0;
+  bool reads_v_only = false;  // post_step_reads_old: v only
+  long stale_unread = 0;      // post-steps whose unread y_old[0] was not y^n
   std::vector<double> previous = {1.0, 0.0};  // the initial state
 
  private:
@@ -218,6 +230,36 @@ TEST_P(EveryIntegrator, PostStepSeesTheCorrectedStateTheStepStartedFrom) {
     EXPECT_EQ(osc.wrong_y_old, 0) << "of " << osc.post_steps << " post-steps";
     EXPECT_EQ(osc.previous.size(), integ->state().size());
     EXPECT_TRUE(std::equal(osc.previous.begin(), osc.previous.end(), integ->state().begin()));
+  }
+}
+
+// A post-step that reads y^n of v only: every integrator still gives it v^n, and the same
+// states as when it reads everything; the leapfrog no longer copies x (its y_old[0] stays
+// what it was: not x^n).
+TEST_P(EveryIntegrator, PostStepReadingOneFieldGetsItAndTheSameStates) {
+  for (const bool tail : {false, true}) {
+    SCOPED_TRACE(tail ? "x, v, e" : "x, v");
+    std::vector<double> states[2];
+    long stale = 0;
+    for (const bool v_only : {false, true}) {
+      Oscillator osc(1.0, tail);
+      osc.damp = true;
+      osc.reads_v_only = v_only;
+      auto integ = make_integrator(GetParam(), 0.37);
+      if (!integ->properties().post_step_hook) GTEST_SKIP() << "no post-step hook";
+      std::vector<double> y0(osc.size());
+      osc.initial_state(y0);
+      integ->init(osc, 0.0, y0);
+      integ->advance_to(2.5, nullptr);
+      EXPECT_GE(osc.post_steps, 6);
+      EXPECT_EQ(osc.wrong_y_old, 0) << "of " << osc.post_steps << " post-steps";
+      states[v_only].assign(integ->state().begin(), integ->state().end());
+      stale = osc.stale_unread;
+    }
+    EXPECT_EQ(states[0], states[1]);
+    if (GetParam() == "leapfrog") {
+      EXPECT_GT(stale, 0);
+    }
   }
 }
 
