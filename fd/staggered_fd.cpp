@@ -79,8 +79,11 @@ void StaggeredFd::build_gather() {
     };
     const std::size_t b = j;
     const std::ptrdiff_t offset = offset_of(j);
-    while (j < nc && offset_of(j) == offset) ++j;
-    cell_runs_.push_back({b, j, offset});
+    const double coef = grid_.cell_M_over_dX[j];
+    // (bitwise equal: the loops then multiply by the same number)
+    const auto same = [](double a, double c) { return std::memcmp(&a, &c, sizeof a) == 0; };
+    while (j < nc && offset_of(j) == offset && same(grid_.cell_M_over_dX[j], coef)) ++j;
+    cell_runs_.push_back({b, j, offset, coef});
   }
   std::vector<std::size_t> lc(nn, kNoCell), rc(nn, kNoCell);
   for (std::size_t j = 0; j < nc; ++j) {
@@ -110,11 +113,12 @@ void StaggeredFd::build_gather() {
       continue;
     }
     const std::size_t offset = i - rc[i], b = i;
+    const double coef = grid_.inv_mass[i];
     while (i < nn && lc[i] != kNoCell && rc[i] != kNoCell && lc[i] + 1 == rc[i] &&
-           rc[i] + offset == i) {
+           rc[i] + offset == i && std::memcmp(&grid_.inv_mass[i], &coef, sizeof coef) == 0) {
       ++i;
     }
-    node_runs_.push_back({b, i, static_cast<std::ptrdiff_t>(offset)});
+    node_runs_.push_back({b, i, static_cast<std::ptrdiff_t>(offset), coef});
   }
 }
 
@@ -247,13 +251,13 @@ void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, d
     if constexpr (kFused) {
       // (The stresses, v and v_old are three disjoint ranges: restrict lets it vectorise.)
       const double* __restrict sr_ = sr;
-      const double* __restrict im = inv_m;
+      const double im = r.coef;  // 1/m of the run's nodes
       double* __restrict vn = v_new;
       double* __restrict vo = v_old;
       if (vo) {
         simd::dispatch([&]() FCTLAB_SIMD_INLINE {
           for (std::size_t i = r.begin; i < r.end; ++i) {
-            const double ai = ((0.0 - sr_[i - 1]) + sr_[i]) * im[i];  // as below, m/s^2
+            const double ai = ((0.0 - sr_[i - 1]) + sr_[i]) * im;  // as below, m/s^2
             vo[i] = vn[i];
             vn[i] += dt * ai;  // the leapfrog's kick, m/s
           }
@@ -261,12 +265,13 @@ void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, d
       } else {  // (v_old not kept: post_step does not read it)
         simd::dispatch([&]() FCTLAB_SIMD_INLINE {
           for (std::size_t i = r.begin; i < r.end; ++i) {
-            vn[i] += dt * (((0.0 - sr_[i - 1]) + sr_[i]) * im[i]);
+            vn[i] += dt * (((0.0 - sr_[i - 1]) + sr_[i]) * im);
           }
         });
       }
     } else {
-      for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * inv_m[i];
+      const double im = r.coef;  // = inv_m[i] on the run (build_gather)
+      for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * im;
     }
   }
   for (const EdgeNode& e : edge_nodes_) a[e.node] *= inv_m[e.node];
@@ -285,13 +290,14 @@ void StaggeredFd::drift(std::span<const double> y, std::span<double> dydt) const
   const double* v = y.data() + nn;
   double* dxdt = dydt.data();
   double* dsdt = dydt.data() + 2 * nn;
-  const double* m_over_dX = grid_.cell_M_over_dX.data();
   std::copy(v, v + nn, dxdt);  // dx/dt = v, m/s
   // d sigma_j/dt = M (v_{j+1} - v_j) / dX, Pa/s; cell j's nodes are j + offset and the next
-  // within a run (contiguous: vectorised, where the indexed form was not).
+  // within a run (contiguous: vectorised, where the indexed form was not), whose cells have
+  // one M/dX (build_gather).
   for (const NodeRun& r : cell_runs_) {
     const double* vl = v + r.offset;  // v of cell j's left node: vl[j]
-    for (std::size_t j = r.begin; j < r.end; ++j) dsdt[j] = m_over_dX[j] * (vl[j + 1] - vl[j]);
+    const double m_over_dX = r.coef;
+    for (std::size_t j = r.begin; j < r.end; ++j) dsdt[j] = m_over_dX * (vl[j + 1] - vl[j]);
   }
 }
 
@@ -312,23 +318,23 @@ void StaggeredFd::drift_update(double dt, std::span<double> y, std::span<double>
   const double* __restrict v = y.data() + nn;
   double* __restrict s = y.data() + 2 * nn;
   double* __restrict s_old = y_old.data() + 2 * nn;
-  const double* __restrict m_over_dX = grid_.cell_M_over_dX.data();
   simd::dispatch([&]() FCTLAB_SIMD_INLINE {
     for (std::size_t i = 0; i < nn; ++i) x[i] += dt * v[i];  // m
   });
   for (const NodeRun& r : cell_runs_) {
     const double* __restrict vl = v + r.offset;  // v of cell j's left node: vl[j]
+    const double m_over_dX = r.coef;             // M/dX of the run's cells, Pa/m
     if (old_.stress) {
       simd::dispatch([&]() FCTLAB_SIMD_INLINE {
         for (std::size_t j = r.begin; j < r.end; ++j) {
-          const double dsdt = m_over_dX[j] * (vl[j + 1] - vl[j]);  // as in drift, Pa/s
+          const double dsdt = m_over_dX * (vl[j + 1] - vl[j]);  // as in drift, Pa/s
           s_old[j] = s[j];
           s[j] += dt * dsdt;  // Pa
         }
       });
     } else {
       simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-        for (std::size_t j = r.begin; j < r.end; ++j) s[j] += dt * (m_over_dX[j] * (vl[j + 1] - vl[j]));
+        for (std::size_t j = r.begin; j < r.end; ++j) s[j] += dt * (m_over_dX * (vl[j + 1] - vl[j]));
       });
     }
   }

@@ -150,6 +150,11 @@ class StaggeredFd final : public Discretisation {
   struct NodeRun {
     std::size_t begin, end;
     std::ptrdiff_t offset;
+    /// Node runs: 1/m of every node in the run (1/kg per m^2 of cross-section); cell runs:
+    /// M/dX of every cell (Pa/m). build_gather cuts the runs where the value changes (a body
+    /// of one material and spacing has one of each), so the loops read one number instead of
+    /// an array: 8 B per node and per cell less (the same values, the same bits).
+    double coef = 0;
   };
   struct EdgeNode {
     std::size_t node, left_cell, right_cell;

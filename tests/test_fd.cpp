@@ -448,6 +448,45 @@ TEST(FdContact, FlyerEndsAtRestAndSeparatesWhenThePulseReturns) {
 // at the right node, in cell order, then / m_i), with held ends at 0 and separable pairs in
 // contact moving as one node, on every grid topology: separable and bonded interfaces, a
 // gap, held ends, signed zeros among the stresses, with and without the viscosity.
+// A second material (aluminium-like), for bars of two materials.
+const char* const kSoftMaterial =
+    "materials.soft={model: linear_elastic, density: 2700, bulk_modulus: 70e9, shear_modulus: 26e9}";
+
+// The drift against the cell formula d sigma_j/dt = (M/dX)_j (v_{j+1} - v_j) and dx/dt = v,
+// bitwise, where the runs' one M/dX per run (build_gather) must follow the cells' values:
+// bonded bodies of two materials and two spacings, and separable ones.
+TEST(FdOperator, DriftIsTheCellFormulaBitwiseOverMaterialsAndSpacings) {
+  const std::vector<std::vector<std::string>> cases = {
+      {kSoftMaterial, "bodies.1.material=soft", "interfaces=bonded", "bodies.0.from=-0.0187"},
+      {kSoftMaterial, "bodies.0.material=soft", "bodies.0.from=-0.0187"},
+      {"interfaces=bonded"},
+  };
+  for (const auto& sets : cases) {
+    FdRun r(sets);
+    const fd::StaggeredGrid& g = r.fd->grid();
+    const std::size_t nn = g.nodes(), nc = g.cells();
+    std::vector<double> y = r.y0;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> dv(-30.0, 30.0);
+    for (std::size_t i = 0; i < nn; ++i) y[nn + i] += dv(rng);
+    // The grid has cells of more than one M/dX (else the case tests nothing).
+    const auto [lo, hi] = std::minmax_element(g.cell_M_over_dX.begin(), g.cell_M_over_dX.end());
+    if (sets.size() > 1) {
+      EXPECT_LT(*lo, *hi);
+    }
+    std::vector<double> dydt(y.size(), std::numeric_limits<double>::quiet_NaN());
+    r.d->rhs_part(0.0, y, dydt, Discretisation::Part::drift);
+    long differ = 0;
+    for (std::size_t i = 0; i < nn; ++i) differ += std::memcmp(&dydt[i], &y[nn + i], 8) != 0;
+    for (std::size_t j = 0; j < nc; ++j) {
+      const std::size_t i = g.left_node[j];
+      const double want = g.cell_M_over_dX[j] * (y[nn + i + 1] - y[nn + i]);
+      differ += std::memcmp(&dydt[2 * nn + j], &want, 8) != 0;
+    }
+    EXPECT_EQ(differ, 0) << sets.back();
+  }
+}
+
 TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
   const std::vector<std::vector<std::string>> cases = {
       {},
@@ -457,6 +496,7 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
       {"interfaces=bonded", "boundaries.left=fixed", "bodies.1.material=steel"},
       {"method.stabilisation=[viscosity]"},
       {"method.stabilisation=[viscosity]", "interfaces=bonded", "boundaries.left=fixed"},
+      {kSoftMaterial, "bodies.1.material=soft", "interfaces=bonded", "bodies.0.from=-0.0187"},
   };
   for (const auto& sets : cases) {
     FdRun r(sets);
