@@ -253,12 +253,14 @@ void rhs(benchmark::State& state, const std::string& disc) {  // items = cells /
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
   // FD, per cell (and its node): v and sigma read (16 B), dx/dt, dv/dt, dsigma/dt written
-  // (24 B), the node's 1/m and the cell's M/dX read (16 B): 56 B (node indices not counted).
+  // (24 B): 40 B. (The node's 1/m and the cell's M/dX are one value per run of a body,
+  // StaggeredFd::NodeRun::coef, since the tenth session; 56 B where they were read per node
+  // and cell. Node indices not counted.)
   // SPH, per particle: x, v, sigma, rho read (32 B), four derivatives written (32 B), m read
   // (8 B), two pairs (i, j) and their dW/dr read (2 x 8 B): 88 B. (The bar is one material
   // and one spacing: its uniform runs read rho0, M and h_ij once, UniformRun::same_material
   // and same_h; 120 B where they are read per particle and pair.)
-  state.counters["bytes_per_item"] = disc == "fd" ? 56 : 88;
+  state.counters["bytes_per_item"] = disc == "fd" ? 40 : 88;
 }
 void BM_FdRhs(benchmark::State& s) { rhs(s, "fd"); }
 void BM_SphRhs(benchmark::State& s) { rhs(s, "sph"); }  // cubic spline, h = 1.2 dx (defaults)
