@@ -443,11 +443,6 @@ TEST(FdContact, FlyerEndsAtRestAndSeparatesWhenThePulseReturns) {
   }
 }
 
-// The kick gathers each node's force from its two cells in one pass; its accelerations must
-// be bitwise those of the scatter over the cells (a_i += sigma_j - q_j at the left node, -=
-// at the right node, in cell order, then / m_i), with held ends at 0 and separable pairs in
-// contact moving as one node, on every grid topology: separable and bonded interfaces, a
-// gap, held ends, signed zeros among the stresses, with and without the viscosity.
 // A second material (aluminium-like), for bars of two materials.
 const char* const kSoftMaterial =
     "materials.soft={model: linear_elastic, density: 2700, bulk_modulus: 70e9, shear_modulus: 26e9}";
@@ -487,8 +482,11 @@ TEST(FdOperator, DriftIsTheCellFormulaBitwiseOverMaterialsAndSpacings) {
   }
 }
 
-TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
-  const std::vector<std::vector<std::string>> cases = {
+namespace {
+/// The grid topologies of the operator tests (--set lists on kFlyer): separable and bonded
+/// interfaces, a gap, held ends, two materials and spacings, with and without the viscosity.
+std::vector<std::vector<std::string>> topologies() {
+  return {
       {},
       {"interfaces=bonded"},
       {"bodies.0.to=-0.001"},
@@ -498,7 +496,16 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
       {"method.stabilisation=[viscosity]", "interfaces=bonded", "boundaries.left=fixed"},
       {kSoftMaterial, "bodies.1.material=soft", "interfaces=bonded", "bodies.0.from=-0.0187"},
   };
-  for (const auto& sets : cases) {
+}
+}  // namespace
+
+// The kick gathers each node's force from its two cells in one pass; its accelerations must
+// be bitwise those of the scatter over the cells (a_i += sigma_j - q_j at the left node, -=
+// at the right node, in cell order, then / m_i), with held ends at 0 and separable pairs in
+// contact moving as one node, on every grid topology: separable and bonded interfaces, a
+// gap, held ends, signed zeros among the stresses, with and without the viscosity.
+TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
+  for (const auto& sets : topologies()) {
     FdRun r(sets);
     const fd::StaggeredGrid& g = r.fd->grid();
     const std::size_t nn = g.nodes(), nc = g.cells();
@@ -544,16 +551,10 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
 // and sigma from the kicked state, every other entry left alone; y_old as the loop's where
 // post_step reads it (v with FCT or a held end, sigma with FCT) and untouched elsewhere.
 TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
-  const std::vector<std::vector<std::string>> cases = {
-      {},
-      {"interfaces=bonded"},
-      {"bodies.0.to=-0.001"},
-      {"boundaries.left=fixed", "boundaries.right={velocity: 3}"},
-      {"interfaces=bonded", "boundaries.left=fixed", "bodies.1.material=steel"},
-      {"method.stabilisation=[viscosity]"},
-      {"method.stabilisation=[viscosity, fct]", "interfaces=bonded", "boundaries.left=fixed"},
-      {"method.stabilisation=[fct]"},
-  };
+  std::vector<std::vector<std::string>> cases = topologies();
+  cases.push_back({"method.stabilisation=[viscosity, fct]", "interfaces=bonded", "boundaries.left=fixed"});
+  cases.push_back({"method.stabilisation=[fct]"});
+  cases.push_back({"method.stabilisation=[fct]", "boundaries.right={velocity: 3}"});
   using Part = Discretisation::Part;
   const double sentinel = -7.25;  // y_old entries outside the part must keep it
   for (const auto& sets : cases) {
