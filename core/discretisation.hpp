@@ -88,8 +88,9 @@ class Discretisation {
   ///     y_old[i] = y[i];   y[i] = y[i] + dt * f_i,   f = rhs_part(t, y as on entry, part),
   /// bitwise what rhs_part followed by that loop gives; the other components of y and y_old
   /// are left as they are. The y_old[i] = y[i] may be left out outside the fields of
-  /// post_step_reads_old() (y_old's only reader after a leapfrog step). `scratch` (size() entries, contents unspecified) may serve
-  /// as rhs_part's dydt. Returns false, having done nothing, where the discretisation has no
+  /// post_step_reads_old() (y_old's only reader after a leapfrog step). `scratch` (size()
+  /// entries, contents unspecified) may serve as rhs_part's dydt. Returns false, having done
+  /// nothing, where the discretisation has no
   /// fused form (the default); the leapfrog then calls rhs_part and updates y itself. What
   /// it saves: writing the part of dy/dt and reading it back (fd: 56 of about 270 bytes per
   /// cell and step; studies/bench/notes.md, tenth session).

@@ -86,9 +86,8 @@ class FixedStepIntegrator : public Integrator {
 
  protected:
   /// Advance y_ from t_ by dt (without the post-step hook, which advance_to calls). On
-  /// return y_ holds y^{n+1} and y_old_ y^n, which the post-step reads (where the leapfrog's
-  /// discretisation fuses its halves, only on the components the post-step reads:
-  /// Discretisation::update_part): the Runge-Kutta
+  /// return y_ holds y^{n+1} and y_old_ y^n, which the post-step reads (the leapfrog keeps it
+  /// only on the fields the post-step reads: Discretisation::post_step_reads_old): the Runge-Kutta
   /// methods build y^{n+1} in y_old_ (their stage buffer) and swap the two vectors, so no
   /// step copies the state unless it updates y_ in place (the leapfrog). The swap exchanges
   /// buffers: state() is valid until the next advance_to.

@@ -66,7 +66,8 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   // The code path is chosen once: no per-cell test for a disabled viscosity.
   kick_ = viscosity_ ? &StaggeredFd::kick<true> : &StaggeredFd::kick<false>;
   old_ = {fct_.has_value() || !grid_.held.empty(), fct_.has_value()};  // post_step's reads
-  fused_kick_ = viscosity_ ? &StaggeredFd::kick_impl<true, true> : &StaggeredFd::kick_impl<false, true>;
+  fused_kick_ = viscosity_ ? &StaggeredFd::kick_impl<true, true>
+                           : &StaggeredFd::kick_impl<false, true>;
   build_gather();
 }
 
@@ -334,7 +335,9 @@ void StaggeredFd::drift_update(double dt, std::span<double> y, std::span<double>
       });
     } else {
       simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-        for (std::size_t j = r.begin; j < r.end; ++j) s[j] += dt * (m_over_dX * (vl[j + 1] - vl[j]));
+        for (std::size_t j = r.begin; j < r.end; ++j) {
+          s[j] += dt * (m_over_dX * (vl[j + 1] - vl[j]));
+        }
       });
     }
   }
@@ -344,7 +347,8 @@ bool StaggeredFd::update_part(double, double dt, std::span<double> y, std::span<
                               std::span<double> scratch, Part part) {
   const std::size_t nn = grid_.nodes();
   if (part == Part::kick) {
-    (this->*fused_kick_)(y, scratch, dt, y.data() + nn, old_.velocity ? y_old.data() + nn : nullptr);
+    double* v_old = old_.velocity ? y_old.data() + nn : nullptr;  // nullptr: not kept
+    (this->*fused_kick_)(y, scratch, dt, y.data() + nn, v_old);
   } else {
     drift_update(dt, y, y_old);
   }

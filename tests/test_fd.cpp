@@ -552,7 +552,8 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
 // post_step reads it (v with FCT or a held end, sigma with FCT) and untouched elsewhere.
 TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
   std::vector<std::vector<std::string>> cases = topologies();
-  cases.push_back({"method.stabilisation=[viscosity, fct]", "interfaces=bonded", "boundaries.left=fixed"});
+  cases.push_back(
+      {"method.stabilisation=[viscosity, fct]", "interfaces=bonded", "boundaries.left=fixed"});
   cases.push_back({"method.stabilisation=[fct]"});
   cases.push_back({"method.stabilisation=[fct]", "boundaries.right={velocity: 3}"});
   using Part = Discretisation::Part;
@@ -570,7 +571,8 @@ TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
     for (std::size_t i = nn; i < 2 * nn; ++i) y[i] += i % 17 == 0 ? 0.0 : dv(rng);  // m/s
     const double t = 2e-6, dt = 0.4 * r.d->max_stable_dt(y);
     const bool fct = all.find("fct") != std::string::npos;
-    const bool held = all.find("fixed") != std::string::npos || all.find("velocity:") != std::string::npos;
+    const bool held =
+        all.find("fixed") != std::string::npos || all.find("velocity:") != std::string::npos;
     const auto kept = [&](std::size_t i) {  // y_old entries that post_step reads
       return i < nn ? false : i < 2 * nn ? fct || held : fct;
     };
