@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cstddef>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/params.hpp"
@@ -168,6 +170,8 @@ class Discretisation {
   /// integrator starts (Integrator::init), so it must not change during a run. The default:
   /// every field.
   virtual std::vector<FieldRange> post_step_reads_old() const { return fields(); }
+  /// The fields of fields() with these names, in layout order (for post_step_reads_old).
+  std::vector<FieldRange> fields_named(std::initializer_list<std::string_view> names) const;
   /// True when post_step changes the state (integrators that cannot call it refuse to run).
   virtual bool needs_post_step() const { return false; }
   /// Warnings about running with `integ` at Courant number `cfl` (a stability bound that the

@@ -158,13 +158,7 @@ std::vector<FieldRange> StaggeredFd::fields() const {
 }
 
 std::vector<FieldRange> StaggeredFd::post_step_reads_old() const {
-  std::vector<FieldRange> out;
-  for (FieldRange& f : fields()) {
-    if ((f.name == "velocity" && old_.velocity) || (f.name == "stress" && old_.stress)) {
-      out.push_back(std::move(f));
-    }
-  }
-  return out;
+  return fields_named({old_.velocity ? "velocity" : "", old_.stress ? "stress" : ""});
 }
 
 void StaggeredFd::initial_state(std::span<double> y) const {

@@ -379,7 +379,7 @@ std::vector<FieldRange> SphDiscretisation::fields() const {
 
 std::vector<FieldRange> SphDiscretisation::post_step_reads_old() const {
   if (!options_.fct) return {};
-  return {{"velocity", n_, n_}, {"stress", 2 * n_, n_}};  // as fields()
+  return fields_named({"velocity", "stress"});
 }
 
 void SphDiscretisation::initial_state(std::span<double> y) const {
