@@ -44,6 +44,9 @@ void warn_fct_stability(const Scene& scene, Params& method, const limiters::FctO
           : std::string(" (boris_book coefficients need cfl <= 0.5, lcpfct's less)")));
 }
 
+/// a and b bitwise equal (build_gather's runs: their loops then multiply by the same number).
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
 }  // namespace
 
 void StaggeredFd::read_block(Params& method) {
@@ -81,9 +84,7 @@ void StaggeredFd::build_gather() {
     const std::size_t b = j;
     const std::ptrdiff_t offset = offset_of(j);
     const double coef = grid_.cell_M_over_dX[j];
-    // (bitwise equal: the loops then multiply by the same number)
-    const auto same = [](double a, double c) { return std::memcmp(&a, &c, sizeof a) == 0; };
-    while (j < nc && offset_of(j) == offset && same(grid_.cell_M_over_dX[j], coef)) ++j;
+    while (j < nc && offset_of(j) == offset && same_bits(grid_.cell_M_over_dX[j], coef)) ++j;
     cell_runs_.push_back({b, j, offset, coef});
   }
   std::vector<std::size_t> lc(nn, kNoCell), rc(nn, kNoCell);
@@ -116,7 +117,7 @@ void StaggeredFd::build_gather() {
     const std::size_t offset = i - rc[i], b = i;
     const double coef = grid_.inv_mass[i];
     while (i < nn && lc[i] != kNoCell && rc[i] != kNoCell && lc[i] + 1 == rc[i] &&
-           rc[i] + offset == i && std::memcmp(&grid_.inv_mass[i], &coef, sizeof coef) == 0) {
+           rc[i] + offset == i && same_bits(grid_.inv_mass[i], coef)) {
       ++i;
     }
     node_runs_.push_back({b, i, static_cast<std::ptrdiff_t>(offset), coef});

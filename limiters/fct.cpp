@@ -6,9 +6,9 @@
 #include "limiters/fct.hpp"
 
 #include <algorithm>
-#include <cstdint>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -609,8 +609,8 @@ struct SlidingDeltas {
 /// Measured (studies/bench/notes.md, tenth session; with against without in one process):
 /// the leapfrog + FCT step 0.91-0.92x at N = 1e6, 0.90-0.94x at 1e7, 0.97-1.01x at 1e3 ..
 /// 1e5; the kernel alone 0.92x at 1e5 and 1e6; distances of 256, 1024 and 2048 entries
-/// gained less (0.93-0.95x). Addresses as integers: past the chain's end they are never dereferenced
-/// (a prefetch does not fault), and no pointer is formed beyond the arrays.
+/// gained less (0.93-0.95x). Addresses as integers: past the chain's end they are never
+/// dereferenced (a prefetch does not fault), and no pointer is formed beyond the arrays.
 struct NextBlock {
   std::uintptr_t v_old = 0, v = 0, mass = 0;  // byte address of entry k + kBlock at k = 0; 0: none
 };

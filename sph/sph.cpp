@@ -636,7 +636,6 @@ template <std::size_t B, bool kKick, bool kDrift>
   (void)gr, (void)gv;
 }
 
-
 /// Inputs and outputs of the derivative pass (over particle ranges: derivatives(d, i0, i1)).
 struct Derivatives {
   const double *grad = nullptr, *grad_v = nullptr, *acc_visc = nullptr, *L = nullptr;

@@ -136,12 +136,17 @@ std::vector<double> halvings(double c0, int n) {
   return c;
 }
 
+/// integ started at t = 0 from d's initial state.
+void start_at_initial_state(Integrator& integ, Discretisation& d) {
+  std::vector<double> y0(d.size());
+  d.initial_state(y0);
+  integ.init(d, 0.0, y0);
+}
+
 double oscillator_error(const std::string& name, double cfl, double T, const std::string& yaml) {
   Oscillator osc(2.0);
   auto integ = build(name, cfl, yaml);
-  std::vector<double> y0(osc.size());
-  osc.initial_state(y0);
-  integ->init(osc, 0.0, y0);
+  start_at_initial_state(*integ, osc);
   try {
     integ->advance_to(T, nullptr);
   } catch (const NumericalError&) {
@@ -221,9 +226,7 @@ TEST_P(EveryIntegrator, PostStepSeesTheCorrectedStateTheStepStartedFrom) {
     osc.damp = true;
     auto integ = make_integrator(GetParam(), 0.37);
     if (!integ->properties().post_step_hook) GTEST_SKIP() << "no post-step hook";
-    std::vector<double> y0(osc.size());
-    osc.initial_state(y0);
-    integ->init(osc, 0.0, y0);
+    start_at_initial_state(*integ, osc);
     integ->advance_to(1.0, nullptr);
     integ->advance_to(2.5, nullptr);
     EXPECT_GE(osc.post_steps, 7);
@@ -247,9 +250,7 @@ TEST_P(EveryIntegrator, PostStepReadingOneFieldGetsItAndTheSameStates) {
       osc.reads_v_only = v_only;
       auto integ = make_integrator(GetParam(), 0.37);
       if (!integ->properties().post_step_hook) GTEST_SKIP() << "no post-step hook";
-      std::vector<double> y0(osc.size());
-      osc.initial_state(y0);
-      integ->init(osc, 0.0, y0);
+      start_at_initial_state(*integ, osc);
       integ->advance_to(2.5, nullptr);
       EXPECT_GE(osc.post_steps, 6);
       EXPECT_EQ(osc.wrong_y_old, 0) << "of " << osc.post_steps << " post-steps";
@@ -267,9 +268,7 @@ TEST_P(EveryIntegrator, LandsExactlyOnTheTargetAndCallsThePostStepHook) {
   Oscillator osc(1.0);
   auto integ = make_integrator(GetParam(), 0.37);
   const auto props = integ->properties();
-  std::vector<double> y0(osc.size());
-  osc.initial_state(y0);
-  integ->init(osc, 0.0, y0);
+  start_at_initial_state(*integ, osc);
   integ->advance_to(1.0, nullptr);
   EXPECT_EQ(integ->time(), 1.0);
   integ->advance_to(2.5, nullptr);
