@@ -387,6 +387,21 @@ template <int kW>
 template <int kW, int kS>
 [[gnu::always_inline]] inline typename Vec<kW>::d shift(typename Vec<kW>::d a,
                                                         typename Vec<kW>::d b) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  if constexpr (kW == 8) {
+    // valignq by name (only ever inlined into the AVX-512 variant): the 8 lanes from lane
+    // kW - kS (kS > 0) or -kS (kS < 0) of the 16 of a (low) and b (high), the shift above.
+    // As a shuffle, GCC 12 emits a vpermt2pd, which needs its index vector in a register and
+    // overwrites one of its sources: a register copy per shift, and in the fused loop an index
+    // reloaded every iteration (widened: 45 -> 40 instructions per 8 interfaces). Measured in
+    // one process, the two forms in alternating blocks (30 pairs, median ratio valignq /
+    // vpermt2pd, AVX-512, Zen 5, 2026-12-18), N = 1e3 / 1e4 / 1e5 / 1e6: BM_FctStep 0.95 /
+    // 0.97 / 0.97 / 0.97, widened 0.98 / 0.96 / 0.96 / 0.97, Zalesak 1.02 / 1.02 / 1.01 / 0.96.
+    typename Vec<kW>::d out;
+    __asm__("valignq %3, %1, %2, %0" : "=v"(out) : "v"(a), "v"(b), "i"(kS > 0 ? kW - kS : -kS));
+    return out;
+  }
+#endif
   return [&]<std::size_t... I>(std::index_sequence<I...>) {
     return __builtin_shufflevector(a, b, (kS > 0 ? kW - kS + I : -kS + I)...);
   }(std::make_index_sequence<kW>{});
