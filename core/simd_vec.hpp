@@ -8,6 +8,7 @@
 // kernels' own variants); loads and stores are unaligned (memcpy).
 
 #include <cstddef>
+#include <utility>
 
 namespace fctlab::simd {
 
@@ -45,12 +46,18 @@ template <class V>
   __builtin_memcpy(p, &v, sizeof v);
 }
 
-/// x in every lane, bit for bit (signed zeros kept; V{} + x would turn -0.0 into +0.0).
+/// x in every lane, bit for bit (signed zeros kept; V{} + x would turn -0.0 into +0.0): x in
+/// lane 0, then lane 0 everywhere, which GCC 12 emits as one broadcast (vbroadcastsd). Written
+/// as a store into each lane it became, for 8 lanes, eight masked broadcasts in a chain, and in
+/// the SPH fused pass (M_0 of a run, kSame) GCC rebuilt that chain inside the loop: ten
+/// instructions per vector of particles on the way to the stress rate.
 template <class V>
 [[gnu::always_inline]] inline V vbroadcast(double x) {
-  V v;
-  for (int i = 0; i < kLanesOf<V>; ++i) v[i] = x;
-  return v;
+  V v{};
+  v[0] = x;
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return __builtin_shufflevector(v, v, (static_cast<int>(I) * 0)...);
+  }(std::make_index_sequence<kLanesOf<V>>{});
 }
 
 }  // namespace fctlab::simd
