@@ -769,6 +769,14 @@ template <std::size_t B, class V>
 /// terms carried here) instead of forming it again; dW is loaded once per pair (pair_vectors)
 /// where the scalar form gathers it at both ends. Each sum takes its terms in the scalar order
 /// (0 + the pairs (k, i), k = i - B .. i - 1, then (i, j), j = i + 1 .. i + B).
+/// Terms: D is formed as (x_i - x_j) dW, without the negation (one vector operation less per
+/// field and band, and one step less on the way to the sum). The two differ only where
+/// x_i = x_j, in the sign of a zero D (and of a zero product V_j D), and every sum starts
+/// from +0: +0 + (+-0) = +0 and s + (+-0) = s for s != 0, so every sum, and every derivative,
+/// is bitwise what the scalar form gives (for finite states; a NaN sum may differ in its sign
+/// bit, and a NaN state stops the run in either case). In one process, the two forms in
+/// alternating blocks (BM_SphRhs, 30 pairs, median ratio, Zen 5, 2026-12-18): 0.99 / 0.99 /
+/// 0.96 / 1.01 at N = 1e3 / 1e4 / 1e5 / 1e6.
 template <class V, std::size_t B, bool kKick, bool kDrift>
 struct DifferenceSums {
   static constexpr std::size_t W = kLanesOf<V>;
@@ -785,8 +793,8 @@ struct DifferenceSums {
       const std::size_t k = ia - (W - l);
       for (std::size_t d = 1; d <= B; ++d) {
         const double w = pw[s0 + B * (k - i0) + d - 1];  // k < i0 too: unsigned, wraps exactly
-        Ps[d - 1][l] = -(sp[k + d] - sp[k]) * w;  // paper eqs. 1, 3
-        Pv[d - 1][l] = -(vp[k + d] - vp[k]) * w;  // paper eq. 1
+        Ps[d - 1][l] = (sp[k] - sp[k + d]) * w;  // paper eqs. 1, 3 (Terms, above)
+        Pv[d - 1][l] = (vp[k] - vp[k + d]) * w;  // paper eq. 1
       }
     }
   }
@@ -800,8 +808,9 @@ struct DifferenceSums {
     V Ds[B], Dv[B];
     const V si = vload<V>(sp + i), vi = vload<V>(vp + i);
     for (std::size_t d = 1; d <= B; ++d) {
-      if constexpr (kKick) Ds[d - 1] = -(vload<V>(sp + i + d) - si) * w[d - 1];  // eqs. 1, 3
-      if constexpr (kDrift) Dv[d - 1] = -(vload<V>(vp + i + d) - vi) * w[d - 1];  // eq. 1
+      // -(x_j - x_i) dW as (x_i - x_j) dW (Terms, above)
+      if constexpr (kKick) Ds[d - 1] = (si - vload<V>(sp + i + d)) * w[d - 1];  // eqs. 1, 3
+      if constexpr (kDrift) Dv[d - 1] = (vi - vload<V>(vp + i + d)) * w[d - 1];  // eq. 1
     }
     g = V{}, e = V{};  // 0 + terms, as in uniform_sums_at
     if constexpr (B == 2) {
