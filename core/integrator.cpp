@@ -35,12 +35,20 @@ double next_fixed_step(double cfl, double dt_stable, double t, double t_target, 
                                      t, step, dt_stable));
   }
   const double remaining = t_target - t;
-  // Land exactly on t_target: take the remainder if it fits, split the last two steps
-  // evenly rather than leave a sliver.
+  // Land exactly on t_target: take the remainder if it fits; otherwise the fewest equal steps
+  // that reach it (n = ceil(remaining / dt)), each no longer than the Courant step. Those keep
+  // the step size even through an output interval, where a full step and then a shorter
+  // landing step before each output time made the step size jump at every output, and with
+  // regular output times periodically (helper sweep of 2026-12-18: the leapfrog on a bar lost
+  // a third of its accuracy to outputs every 0.7 us at Courant 0.6; the Runge-Kutta methods
+  // were not visibly affected). Within 1e-9 of the Courant step it is kept as it is, so that
+  // an interval of whole steps (Courant 1 on the staggered grid, exact) takes them unchanged,
+  // not steps a rounding error apart.
   if (remaining <= dt * (1 + 1e-9)) {
     dt = remaining;
-  } else if (remaining < 2 * dt) {
-    dt = 0.5 * remaining;
+  } else {
+    const double even = remaining / std::ceil(remaining / dt * (1 - 1e-9));
+    if (even < dt * (1 - 1e-9)) dt = even;
   }
   // A step too small to move the time is a collapse. A merely tiny one is not: it lands on
   // an output time the user placed a hair after another one (or at 1e-300 s), which these
@@ -153,6 +161,19 @@ class ForwardEuler final : public FixedStepIntegrator {
 /// with the stresses half a step behind, it is the second-order staggered leapfrog, which is
 /// exact at Courant 1 on the 1-D staggered grid (DESIGN.md, Facts). Two partial right-hand-side
 /// evaluations per step (kick part, then drift part), counted as one full evaluation.
+/// Variable steps: the velocities live at the half steps t_{n+1/2} = (t_n + t_{n+1}) / 2, so the
+/// kick between two of them spans (dt_{n-1} + dt_n) / 2 (the staggered leapfrog with variable
+/// steps; e.g. Hairer, Lubich & Wanner, Geometric Numerical Integration, 2nd ed., ch. VIII.1),
+/// and the drift dt_n:
+///   v^{n+1/2} = v^{n-1/2} + (dt_{n-1} + dt_n) / 2 a(x^n, sigma^n);
+///   (x, sigma)^{n+1} = (x, sigma)^n + dt_n g(v^{n+1/2}, ...),
+/// with dt_{-1} = dt_0 (the first kick a whole step, as before). For a constant step the kick is
+/// dt_n bit for bit (0.5 (a + a) = a); where the step changes (the landing step before an output
+/// time, a changing stable step) it keeps the kicks and drifts in step. Kicking by dt_n there
+/// instead put (dt_n - dt_{n-1}) / 2 too much or too little into the velocities at each change,
+/// and regular output times, each with its shorter landing step, pumped energy in: a bar at
+/// Courant 0.5 with an output every 0.7 us gained 11 % energy (status 0), at Courant 0.6 it grew
+/// past the energy check (status 3; tests/test_integrator.cpp, LeapfrogOutputTimes*).
 class Leapfrog final : public FixedStepIntegrator {
  public:
   using FixedStepIntegrator::FixedStepIntegrator;
@@ -160,6 +181,7 @@ class Leapfrog final : public FixedStepIntegrator {
   IntegratorProperties properties() const override { return {1, 2, true, false, true, false}; }
   void init(Discretisation& d, double t0, std::span<const double> y0) override {
     FixedStepIntegrator::init(d, t0, y0);
+    dt_prev_ = 0.0;
     // The kick and drift ranges cut where y^n must be kept for the post-step and where not
     // (Discretisation::post_step_reads_old; e.g. no x and rho for SPH's FCT, nothing
     // without a post-step): the update loops copy only what is read.
@@ -198,19 +220,22 @@ class Leapfrog final : public FixedStepIntegrator {
     double* __restrict y = y_.data();
     double* __restrict y0 = y_old_.data();
     const double* __restrict f = f_.data();
-    const auto update = [&](const std::vector<Segment>& part) {  // y += dt f on the part
+    // The kick's span (dt_{n-1} + dt_n) / 2 (s), dt_{n-1} = dt_n on the first step (class comment).
+    const double dt_kick = dt_prev_ > 0.0 ? 0.5 * (dt_prev_ + dt) : dt;
+    dt_prev_ = dt;
+    const auto update = [&](const std::vector<Segment>& part, double h) {  // y += h f on the part
       for (const Segment& sg : part) {
         const std::size_t i0 = sg.begin, i1 = sg.end;
         if (sg.keep) {
           simd::dispatch([&]() FCTLAB_SIMD_INLINE {
             for (std::size_t i = i0; i < i1; ++i) {
               y0[i] = y[i];
-              y[i] += dt * f[i];
+              y[i] += h * f[i];
             }
           });
         } else {
           simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-            for (std::size_t i = i0; i < i1; ++i) y[i] += dt * f[i];
+            for (std::size_t i = i0; i < i1; ++i) y[i] += h * f[i];
           });
         }
       }
@@ -218,13 +243,13 @@ class Leapfrog final : public FixedStepIntegrator {
     // A discretisation with a fused form makes each half itself (update_part: the same bits,
     // without writing dy/dt and reading it back).
     using Part = Discretisation::Part;
-    if (!d_->update_part(t_, dt, y_, y_old_, f_, Part::kick)) {
+    if (!d_->update_part(t_, dt_kick, y_, y_old_, f_, Part::kick)) {
       d_->rhs_part(t_, y_, f_, Part::kick);
-      update(kick_);
+      update(kick_, dt_kick);
     }
     if (!d_->update_part(t_ + dt, dt, y_, y_old_, f_, Part::drift)) {
       d_->rhs_part(t_ + dt, y_, f_, Part::drift);
-      update(drift_);  // with the new velocities
+      update(drift_, dt);  // with the new velocities
     }
     ++stats_.rhs_evals;  // the kick and drift halves make one full right-hand side
   }
@@ -236,6 +261,7 @@ class Leapfrog final : public FixedStepIntegrator {
   };
   std::vector<double> f_;
   std::vector<Segment> kick_, drift_;  ///< the kick range, every other component (init)
+  double dt_prev_ = 0.0;               ///< the last step's dt (s); 0 before the first
 };
 
 /// SSPRK2 (Heun; Shu & Osher 1988): y1 = y + dt f(y); y = (y + y1 + dt f(y1)) / 2.

@@ -365,6 +365,36 @@ TEST(FdExactness, LeapfrogAtCourantOneIsExactThroughImpactReflectionAndSeparatio
   EXPECT_NEAR(r.fd->gap(0, r.y()), exact.gap(0, t), 1e-12);  // ... by exactly the right gap
 }
 
+TEST(FdLeapfrog, RegularOutputTimesLeaveTheResultAsItIs) {
+  // A steel bar at 10 m/s against a fixed end, no stabilisation (from a sweep of unseen
+  // scenes): its velocity error at 20 us with no output before, and with an output every
+  // 0.7 us (15.3 Courant steps at Courant 0.6). Each output time used to cut a shorter
+  // landing step into the run, kicked as if it were whole: at Courant 0.5 the energy rose
+  // 11 % and the error 3.4x, at 0.6 the run grew unstable (status 3). Now both runs agree to
+  // a few per cent (measured 0.4 % and 5 %).
+  const char* bar = R"(materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+bodies:
+  - {name: bar, material: steel, from: 0.0, to: 0.05, velocity: 10}
+boundaries: {left: free, right: fixed}
+end_time: 20e-6
+method: {discretisation: fd, spacing: 5e-4, integrator: {name: leapfrog}}
+)";
+  const double t_end = 20e-6;  // s
+  for (const char* cfl : {"0.5", "0.6"}) {
+    FdRun once({std::string("method.integrator.cfl=") + cfl}, bar);
+    once.advance(t_end);
+    FdRun often({std::string("method.integrator.cfl=") + cfl}, bar);
+    for (int k = 1; 0.7e-6 * k < t_end; ++k) often.advance(0.7e-6 * k);
+    often.advance(t_end);
+    const double e1 = once.error(Field::velocity, t_end).L1;
+    const double e2 = often.error(Field::velocity, t_end).L1;
+    EXPECT_GT(e1, 0.01) << cfl;  // m/s: the leapfrog's own error, for scale
+    EXPECT_LT(std::abs(e2 / e1 - 1.0), 0.1) << "Courant " << cfl << ": " << e2 << " against "
+                                             << e1 << " m/s";
+  }
+}
+
 TEST(FdExactness, BondedBodiesAtCourantOneAreExact) {
   // Bonded: the interface carries the tension too, the flyer is pulled along (no separation).
   FdRun r({"method.integrator.cfl=1", "interfaces=bonded"});

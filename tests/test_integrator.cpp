@@ -293,6 +293,41 @@ TEST_P(EveryIntegrator, LandsExactlyOnTheTargetAndCallsThePostStepHook) {
 INSTANTIATE_TEST_SUITE_P(Registered, EveryIntegrator, ::testing::ValuesIn(integrators().names()),
                          [](const auto& param_info) { return param_info.param; });
 
+// --- Fixed steps: landing on output times, and the leapfrog's variable-step kick ------------
+
+TEST(FixedStep, ReachesTheTargetInTheFewestEqualSteps) {
+  // 2.5 Courant steps to go: three equal steps of 2.5 / 3, not two whole ones and a half.
+  EXPECT_DOUBLE_EQ(next_fixed_step(1.0, 1.0, 0.0, 2.5, 0), 2.5 / 3);
+  EXPECT_DOUBLE_EQ(next_fixed_step(0.5, 2.0, 10.0, 12.5, 0), 2.5 / 3);  // cfl * stable step
+  EXPECT_DOUBLE_EQ(next_fixed_step(1.0, 1.0, 0.0, 1.5, 0), 0.75);
+  EXPECT_EQ(next_fixed_step(1.0, 1.0, 0.0, 0.9, 0), 0.9);  // the remainder, exactly
+  // Whole steps to within rounding keep the Courant step itself (Courant 1 stays exact).
+  EXPECT_EQ(next_fixed_step(1.0, 1.0, 0.0, 3.0 * (1 + 1e-14), 0), 1.0);
+  EXPECT_EQ(next_fixed_step(1.0, 1.0, 0.0, 3.0 * (1 - 1e-14), 0), 1.0);
+  EXPECT_EQ(next_fixed_step(1.0, 1.0, 0.0, 1e6, 0), 1.0);
+}
+
+TEST(FixedStep, LeapfrogKicksOverTheMeanOfTheStepsBesideIt) {
+  // x' = v, v' = -4 x from (1, 0); cfl 0.8: steps of 0.4. To t = 0.4: one step (kick 0.4, drift
+  // 0.4); to t = 0.7: one step of 0.3, whose kick spans (0.4 + 0.3) / 2 = 0.35 (the velocities
+  // live at the half steps), its drift 0.3. (A kick of 0.3 there gives v = -2.032, not -2.104.)
+  Oscillator osc(2.0);
+  auto integ = make_integrator("leapfrog", 0.8);
+  start_at_initial_state(*integ, osc);
+  integ->advance_to(0.4, nullptr);
+  integ->advance_to(0.7, nullptr);
+  double x = 1.0, v = 0.0;
+  v += 0.4 * (-4.0 * x);
+  x += 0.4 * v;
+  v += 0.35 * (-4.0 * x);
+  x += 0.3 * v;
+  const auto y = integ->state();
+  EXPECT_EQ(integ->stats().steps, 2);
+  EXPECT_DOUBLE_EQ(y[0], x);
+  EXPECT_DOUBLE_EQ(y[1], v);
+  EXPECT_NEAR(v, -2.104, 1e-12);
+}
+
 // --- The ERKStep stale-RHS defect of packaged SUNDIALS 6.4.1 (DESIGN.md, Facts) -----------
 
 TEST(ERKStepStaleRhs, WithoutTheWorkaroundNineTablesGoWrong) {
