@@ -389,6 +389,43 @@ bool looks_binary(const std::string& text) {
   return false;
 }
 
+/// The offset of the first byte of `text` that is not part of well-formed UTF-8 (Unicode 15,
+/// table 3-7: no overlong forms, no surrogates, nothing above U+10FFFF), or npos. A scene's
+/// strings reach summary.json, whose writer (nlohmann::json) throws on such bytes: a scene
+/// with a name in Latin-1 passed `check` and then failed its run with status 1 (found by a
+/// sweep of unseen scenes). Hand-written: eight lines of table, no library needed for it.
+std::size_t invalid_utf8_at(const std::string& text) {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = b[i];
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xbf;  // the range of the second byte
+    if (c < 0x80) {
+      len = 1;
+    } else if (c >= 0xc2 && c <= 0xdf) {
+      len = 2;
+    } else if (c >= 0xe0 && c <= 0xef) {
+      len = 3;
+      if (c == 0xe0) lo = 0xa0;  // no overlong forms
+      if (c == 0xed) hi = 0x9f;  // no surrogates
+    } else if (c >= 0xf0 && c <= 0xf4) {
+      len = 4;
+      if (c == 0xf0) lo = 0x90;
+      if (c == 0xf4) hi = 0x8f;  // nothing above U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + len > n) return i;
+    for (std::size_t k = 1; k < len; ++k) {
+      const unsigned d = b[i + k];
+      if (k == 1 ? (d < lo || d > hi) : (d < 0x80 || d > 0xbf)) return i;
+    }
+    i += len;
+  }
+  return std::string::npos;
+}
+
 /// Parser events of one document: whether it holds anything but a null, and the line where.
 struct DocumentProbe : YAML::EventHandler {
   bool content = false;
@@ -481,6 +518,11 @@ void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx)
   if (eq == std::string::npos || eq == 0) {
     throw InputError(fmt::format("--set '{}': expected PATH=VALUE, e.g. method.spacing=1e-4", item));
   }
+  if (const std::size_t at = invalid_utf8_at(item); at != std::string::npos) {
+    throw InputError(fmt::format("--set: byte {} of the argument (0x{:02X}) is not UTF-8; "
+                                 "expected UTF-8 text",
+                                 at + 1, static_cast<unsigned char>(item[at])));
+  }
   const std::string path = item.substr(0, eq);
   const std::string value = item.substr(eq + 1);
   std::vector<std::string> parts;
@@ -544,6 +586,13 @@ Params load_scene_string(const std::string& text, const std::string& name,
   if (looks_binary(text)) {
     throw InputError(fmt::format("{}: not a text file (binary content); expected a YAML {}",
                                  name, study ? "study" : "scene"));
+  }
+  if (const std::size_t at = invalid_utf8_at(text); at != std::string::npos) {
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+    throw InputError(fmt::format("{}:{}: byte 0x{:02X} is not UTF-8; expected the {} file in "
+                                 "UTF-8 text (re-save it as UTF-8)",
+                                 name, line, static_cast<unsigned char>(text[at]),
+                                 study ? "study" : "scene"));
   }
   YAML::Node root;
   try {

@@ -113,6 +113,9 @@ TEST(Cli, BadInputExitsWithStatus2AndOneClearMessage) {
   const auto binary = write_file("bin.yaml", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10));
   const auto empty = write_file("empty.yaml", "");
   const auto unknown = write_file("unknown.yaml", kSmall + "colour: red\n");
+  // Latin-1, not UTF-8: passed `check`, then its run failed with status 1 when summary.json was
+  // written (a sweep of unseen scenes, 2026-12-18).
+  const auto latin1 = write_file("latin1.yaml", "scene: sm\xe4ll\n" + kSmall.substr(kSmall.find('\n') + 1));
   const std::vector<Case> cases = {
       {"check /nonexistent/scene.yaml", "cannot open"},
       {"check '" + bad_yaml.string() + "'", "YAML syntax error"},
@@ -120,6 +123,9 @@ TEST(Cli, BadInputExitsWithStatus2AndOneClearMessage) {
       {"check '" + empty.string() + "'", "empty"},
       {"check '" + unknown.string() + "'", "colour"},
       {"run '" + unknown.string() + "'", "colour"},
+      {"check '" + latin1.string() + "'", "latin1.yaml:1: byte 0xE4 is not UTF-8"},
+      {"run '" + latin1.string() + "'", "latin1.yaml:1: byte 0xE4 is not UTF-8"},
+      {"check '" + kScene + "' --set 'bodies.0.name=fl\xfc" "er'", "is not UTF-8"},
       {"check '" + kScene + "' --set method.integrator.name=nosuch", "method.integrator.name"},
       {"check '" + kScene + "' --set method.discretisation=mesh", "method.discretisation"},
       {"check '" + kScene + "' --set bodies.0.velocity=fast", "bodies.0.velocity"},
