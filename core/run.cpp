@@ -384,8 +384,15 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       remove_stale_temporaries(options.out_dir,
                                {"profiles.csv", "exact.csv", "summary.json", "resolved.yaml"});
     } catch (const std::filesystem::filesystem_error& e) {
-      throw std::runtime_error(fmt::format("output folder '{}' (--out): {}",
-                                           options.out_dir.string(), e.code().message()));
+      const std::string what = fmt::format("output folder '{}' (--out): {}",
+                                           options.out_dir.string(), e.code().message());
+      // A path through or onto a file is a bad argument (status 2; found by a sweep of
+      // unseen scenes, where it was 1); a folder the system refuses (permissions, a full or
+      // read-only disk) is not the input's fault (1).
+      if (e.code() == std::errc::not_a_directory || e.code() == std::errc::file_exists) {
+        throw InputError(what + "; expected a folder, or a path where one can be made");
+      }
+      throw std::runtime_error(what);
     }
     write_atomic(options.out_dir / "resolved.yaml", sim.file.resolved_yaml());
   }

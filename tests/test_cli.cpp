@@ -169,6 +169,14 @@ TEST(Cli, LostOutputAndEmptyOutFolderAreErrors) {
   const Result r = fctlab("run '" + kScene + "' --out ''");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("--out: empty path"), std::string::npos) << r.err;
+  // A file where the folder should be, or on its path: bad input too (it was status 1).
+  const fs::path file = write_file("not_a_folder", "x\n");
+  for (const fs::path& out : {file, file / "sub"}) {
+    const Result f = fctlab("run '" + kScene + "' --set method.spacing=1e-3 --out '" +
+                            out.string() + "'");
+    EXPECT_EQ(f.status, 2) << out << "\n" << f.err;
+    EXPECT_NE(f.err.find("(--out)"), std::string::npos) << f.err;
+  }
 }
 
 // An end time beyond the step budget at the initial stable step ran until the crawl test
