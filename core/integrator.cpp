@@ -39,8 +39,9 @@ double next_fixed_step(double cfl, double dt_stable, double t, double t_target, 
   // that reach it (n = ceil(remaining / dt)), each no longer than the Courant step. Those keep
   // the step size even through an output interval, where a full step and then a shorter
   // landing step before each output time made the step size jump at every output, and with
-  // regular output times periodically (helper sweep of 2026-12-18: the leapfrog on a bar lost
-  // a third of its accuracy to outputs every 0.7 us at Courant 0.6; the Runge-Kutta methods
+  // regular output times periodically (a sweep of unseen scenes, 2026-12-18: with the
+  // leapfrog's mean-step kick alone, a bar at Courant 0.6 with an output every 0.7 us still
+  // ended with 1.4x the velocity error of the same run without them; the Runge-Kutta methods
   // were not visibly affected). Within 1e-9 of the Courant step it is kept as it is, so that
   // an interval of whole steps (Courant 1 on the staggered grid, exact) takes them unchanged,
   // not steps a rounding error apart.
@@ -173,7 +174,8 @@ class ForwardEuler final : public FixedStepIntegrator {
 /// instead put (dt_n - dt_{n-1}) / 2 too much or too little into the velocities at each change,
 /// and regular output times, each with its shorter landing step, pumped energy in: a bar at
 /// Courant 0.5 with an output every 0.7 us gained 11 % energy (status 0), at Courant 0.6 it grew
-/// past the energy check (status 3; tests/test_integrator.cpp, LeapfrogOutputTimes*).
+/// past the energy check (status 3; tests: FixedStep.LeapfrogKicksOverTheMeanOfTheStepsBesideIt,
+/// FdLeapfrog.RegularOutputTimesLeaveTheResultAsItIs).
 class Leapfrog final : public FixedStepIntegrator {
  public:
   using FixedStepIntegrator::FixedStepIntegrator;

@@ -588,7 +588,8 @@ Params load_scene_string(const std::string& text, const std::string& name,
                                  name, study ? "study" : "scene"));
   }
   if (const std::size_t at = invalid_utf8_at(text); at != std::string::npos) {
-    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+    const auto line =
+        1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
     throw InputError(fmt::format("{}:{}: byte 0x{:02X} is not UTF-8; expected the {} file in "
                                  "UTF-8 text (re-save it as UTF-8)",
                                  name, line, static_cast<unsigned char>(text[at]),

@@ -115,7 +115,8 @@ TEST(Cli, BadInputExitsWithStatus2AndOneClearMessage) {
   const auto unknown = write_file("unknown.yaml", kSmall + "colour: red\n");
   // Latin-1, not UTF-8: passed `check`, then its run failed with status 1 when summary.json was
   // written (a sweep of unseen scenes, 2026-12-18).
-  const auto latin1 = write_file("latin1.yaml", "scene: sm\xe4ll\n" + kSmall.substr(kSmall.find('\n') + 1));
+  const auto latin1 =
+      write_file("latin1.yaml", "scene: sm\xe4ll\n" + kSmall.substr(kSmall.find('\n') + 1));
   const std::vector<Case> cases = {
       {"check /nonexistent/scene.yaml", "cannot open"},
       {"check '" + bad_yaml.string() + "'", "YAML syntax error"},
