@@ -273,6 +273,7 @@ class PetscIntegrator final : public Integrator {
   /// nonlinear and linear solvers read theirs in TSSetFromOptions, and PETSc ignores the rest
   /// silently (a misspelt option, or one of another type, as -ts_rk_type with -ts_type ssp).
   void check_options_used() const {
+    check_options_not_ours();
     std::vector<std::string> unused;
     for (const std::string& w : tokens(options_)) {
       if (w.size() < 2 || w[0] != '-' || !std::isalpha(static_cast<unsigned char>(w[1]))) {
@@ -287,6 +288,36 @@ class PetscIntegrator final : public Integrator {
           "{}: PETSc did not read the option{} {} of '{}' (unknown to this PETSc, or not one of "
           "-ts_type {} or its solvers)",
           where_, unused.size() > 1 ? "s" : "", fmt::join(unused, ", "), options_, type_));
+    }
+  }
+
+  /// Options of the time loop that fctlab sets itself after TSSetFromOptions, or that would cut
+  /// its runs short: PETSc reads them, so check_options_used passed them, and they were then
+  /// overridden without a word (-ts_dt, -ts_max_time, -ts_exact_final_time, -ts_adapt_type
+  /// with fixed steps) or ended a run with status 3 as if it had failed (-ts_max_steps; found
+  /// by a sweep of unseen scenes, 2026-12-18). Refused by name, with what sets them instead.
+  void check_options_not_ours() const {
+    const std::string step = "the step is method.integrator.cfl x the stable step, or with "
+                             "adaptive: true PETSc's error control's";
+    const std::string end = "the run ends at the scene's output times and end_time";
+    const std::pair<const char*, std::string> ours[] = {
+        {"-ts_dt", step},
+        {"-ts_time_step", step},
+        {"-ts_max_time", end},
+        {"-ts_final_time", end},
+        {"-ts_init_time", "runs start at t = 0"},
+        {"-ts_max_steps", "a run takes the steps its output times need, within the run "
+                          "loop's step budget"},
+        {"-ts_exact_final_time", "every output time is reached exactly"},
+        {"-ts_adapt_type", "steps are fixed unless adaptive: true"},
+    };
+    for (const std::string& w : tokens(options_)) {
+      for (const auto& [name, instead] : ours) {
+        if (w != name) continue;
+        if (w == "-ts_adapt_type" && opt_.adaptive) continue;  // PETSc's to choose then
+        throw InputError(fmt::format("{}: the option {} of '{}' is set by fctlab ({}); remove it",
+                                     where_, w, options_, instead));
+      }
     }
   }
 

@@ -292,6 +292,26 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
   }
   auto implicit = build("petsc", 0.5, "{options: '-ts_type beuler -snes_rtol 1e-8 -ksp_rtol 1e-6'}");
   EXPECT_NO_THROW(implicit->init(grid, 0.0, y0));
+  // Options of the time loop that fctlab sets itself are refused by name: PETSc reads them, so
+  // they passed, and were then overridden silently or (-ts_max_steps) ended the run with
+  // status 3 (a sweep of unseen scenes, 2026-12-18).
+  for (const char* ours : {"-ts_dt 1e-3", "-ts_max_time 1e-7", "-ts_max_steps 3",
+                           "-ts_exact_final_time stepover", "-ts_adapt_type basic"}) {
+    SCOPED_TRACE(ours);
+    try {
+      auto integ = build("petsc", 0.5, fmt::format("{{options: '-ts_type rk {}'}}", ours));
+      integ->init(grid, 0.0, y0);
+      FAIL();
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(std::string(ours).substr(0, std::string(ours).find(' ')) + " of"),
+                std::string::npos) << m;
+      EXPECT_NE(m.find("is set by fctlab"), std::string::npos) << m;
+    }
+  }
+  // With PETSc's error control the adaptor type is the user's to choose.
+  auto adaptive = build("petsc", 0.5, "{adaptive: true, options: '-ts_type rk -ts_adapt_type basic'}");
+  EXPECT_NO_THROW(adaptive->init(grid, 0.0, y0));
 }
 
 TEST(IntegratorErrors, SolverFailuresAreNumericalErrorsWithTimeAndFlag) {
