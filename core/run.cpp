@@ -567,8 +567,14 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   // boundary has initial momentum and energy 0 (or round-off), and the ratio read 1e305
   // (fuzzing of 2026-12-17): below 1e-12 of the final value the change is relative to the
   // final value instead, and "..._change_relative_to" says which.
-  auto rel = [](double a, double b) {
-    const bool at_rest = std::abs(a) <= 1e-12 * std::abs(b);
+  // A scene whose bodies all start at rest counts as at rest too: on FD a driven end's node
+  // starts at the boundary's velocity, and its energy alone made the change relative to the
+  // initial value read 3524 where SPH, whose driven end is a ghost set, read 1 (a sweep of
+  // unseen scenes, 2026-12-18).
+  const bool bodies_at_rest = std::all_of(s.bodies.begin(), s.bodies.end(),
+                                          [](const Body& b) { return b.velocity == 0.0; });
+  auto rel = [bodies_at_rest](double a, double b) {
+    const bool at_rest = bodies_at_rest || std::abs(a) <= 1e-12 * std::abs(b);
     const double scale = at_rest ? std::abs(b) : std::abs(a);
     return std::pair{scale > 0 ? (b - a) / scale : 0.0, at_rest ? "final" : "initial"};
   };

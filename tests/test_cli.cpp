@@ -576,6 +576,15 @@ TEST(Cli, ConservationChangesOfASceneStartingAtRestAreFinite) {
   EXPECT_EQ(c["energy_relative_change"].get<double>(), 1.0);  // (E - 0) / E
   EXPECT_EQ(c["energy_change_relative_to"], "final");
   EXPECT_EQ(c["momentum_change_relative_to"], "final");
+  // FD: the same, though its driven node carries energy from t = 0 (the change was relative
+  // to that node's energy alone and read 3524; a sweep of unseen scenes, 2026-12-18).
+  r = fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  c = nlohmann::json::parse(slurp(out / "summary.json"))["conservation"];
+  EXPECT_GT(c["energy_initial"].get<double>(), 0.0);
+  EXPECT_EQ(c["energy_change_relative_to"], "final");
+  EXPECT_LE(c["energy_relative_change"].get<double>(), 1.0);
+  EXPECT_EQ(c["momentum_change_relative_to"], "final");
   const auto flyer = write_file("flyer_moving.yaml", kSmall);
   r = fctlab("run '" + flyer.string() + "' --quiet --out '" + out.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
