@@ -274,11 +274,23 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
     EXPECT_NE(std::string(e.what()).find("9zz"), std::string::npos) << e.what();
   }
   // PETSc ignores options nobody reads: a misspelt one, or one of another -ts_type, is refused
-  // by name; the solvers' options of an implicit type are read, and pass.
-  const std::pair<const char*, const char*> refused[] = {
-      {"-ts_type rk -ts_rk_typ 4", "option -ts_rk_typ of"},
-      {"-ts_type ssp -ts_rk_type 4", "option -ts_rk_type of"}};
-  for (const auto& [bad, named] : refused) {
+  // by name; the solvers' options of an implicit type are read, and pass. Options of the time
+  // loop that fctlab sets itself are refused by name too: PETSc reads them, so they passed,
+  // and were then overridden silently or (-ts_max_steps) ended the run with status 3 (a
+  // sweep of unseen scenes, 2026-12-18).
+  struct Refused {
+    const char *options, *named, *why;
+  };
+  const Refused refused[] = {
+      {"-ts_type rk -ts_rk_typ 4", "option -ts_rk_typ of", "did not read"},
+      {"-ts_type ssp -ts_rk_type 4", "option -ts_rk_type of", "did not read"},
+      {"-ts_type rk -ts_dt 1e-3", "option -ts_dt of", "is set by fctlab"},
+      {"-ts_type rk -ts_max_time 1e-7", "option -ts_max_time of", "is set by fctlab"},
+      {"-ts_type rk -ts_max_steps 3", "option -ts_max_steps of", "is set by fctlab"},
+      {"-ts_type rk -ts_exact_final_time stepover", "option -ts_exact_final_time of",
+       "is set by fctlab"},
+      {"-ts_type rk -ts_adapt_type basic", "option -ts_adapt_type of", "is set by fctlab"}};
+  for (const auto& [bad, named, why] : refused) {
     SCOPED_TRACE(bad);
     try {
       auto integ = build("petsc", 0.5, fmt::format("{{options: '{}'}}", bad));
@@ -287,28 +299,11 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
     } catch (const InputError& e) {
       const std::string m = e.what();
       EXPECT_NE(m.find(named), std::string::npos) << m;
-      EXPECT_NE(m.find("did not read"), std::string::npos) << m;
+      EXPECT_NE(m.find(why), std::string::npos) << m;
     }
   }
   auto implicit = build("petsc", 0.5, "{options: '-ts_type beuler -snes_rtol 1e-8 -ksp_rtol 1e-6'}");
   EXPECT_NO_THROW(implicit->init(grid, 0.0, y0));
-  // Options of the time loop that fctlab sets itself are refused by name: PETSc reads them, so
-  // they passed, and were then overridden silently or (-ts_max_steps) ended the run with
-  // status 3 (a sweep of unseen scenes, 2026-12-18).
-  for (const char* ours : {"-ts_dt 1e-3", "-ts_max_time 1e-7", "-ts_max_steps 3",
-                           "-ts_exact_final_time stepover", "-ts_adapt_type basic"}) {
-    SCOPED_TRACE(ours);
-    try {
-      auto integ = build("petsc", 0.5, fmt::format("{{options: '-ts_type rk {}'}}", ours));
-      integ->init(grid, 0.0, y0);
-      FAIL();
-    } catch (const InputError& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(std::string(ours).substr(0, std::string(ours).find(' ')) + " of"),
-                std::string::npos) << m;
-      EXPECT_NE(m.find("is set by fctlab"), std::string::npos) << m;
-    }
-  }
   // With PETSc's error control the adaptor type is the user's to choose.
   auto adaptive = build("petsc", 0.5, "{adaptive: true, options: '-ts_type rk -ts_adapt_type basic'}");
   EXPECT_NO_THROW(adaptive->init(grid, 0.0, y0));
