@@ -393,7 +393,8 @@ bool looks_binary(const std::string& text) {
 /// table 3-7: no overlong forms, no surrogates, nothing above U+10FFFF), or npos. A scene's
 /// strings reach summary.json, whose writer (nlohmann::json) throws on such bytes: a scene
 /// with a name in Latin-1 passed `check` and then failed its run with status 1 (found by a
-/// sweep of unseen scenes). Hand-written: eight lines of table, no library needed for it.
+/// sweep of unseen scenes). Hand-written (the table's rules in a few lines): none of the
+/// project's libraries reports where a text stops being UTF-8.
 std::size_t invalid_utf8_at(const std::string& text) {
   const auto* b = reinterpret_cast<const unsigned char*>(text.data());
   const std::size_t n = text.size();

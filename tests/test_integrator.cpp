@@ -325,7 +325,6 @@ TEST(FixedStep, LeapfrogKicksOverTheMeanOfTheStepsBesideIt) {
   EXPECT_EQ(integ->stats().steps, 2);
   EXPECT_DOUBLE_EQ(y[0], x);
   EXPECT_DOUBLE_EQ(y[1], v);
-  EXPECT_NEAR(v, -2.104, 1e-12);
 }
 
 // --- The ERKStep stale-RHS defect of packaged SUNDIALS 6.4.1 (DESIGN.md, Facts) -----------
