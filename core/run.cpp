@@ -235,6 +235,10 @@ class RunObserver final : public StepObserver {
   bool window_started_ = false;  ///< false until the first window has begun
 };
 
+/// Relative growth of the total energy over a run without boundary work above which the
+/// summary warns (a completed run; the stability study's default test.energy_growth).
+constexpr double kEnergyGrowthWarning = 0.01;
+
 /// An instability the energy test cannot see: one confined to a light body (a gas layer on
 /// steel) carries too little energy to show in the total (found by fuzzing: |v| 1600 m/s in
 /// a scene whose exact velocities stay within 0 .. 1 m/s, status 0). At every output time a
@@ -623,6 +627,27 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
                                      "cover only the output times before it (summary.json "
                                      "exact_solution)",
                                      r.exact_dropped));
+  }
+  // Energy gained where nothing does work: the schemes here conserve or dissipate energy, so
+  // a completed run whose total energy rose is unstable or past its method's limits, though
+  // below the run loop's detector (twice the exact energy). Found by a sweep of unseen scenes
+  // (2026-12-18): ssprk2 + viscosity on SPH ended with status 0 at +11 % of its energy, and
+  // pure SPH gains energy at a stiffness jump. The threshold is the stability study's default
+  // test (studies/stability.yaml, test.energy_growth), which calls such runs unstable.
+  const auto does_work = [](const Boundary& b) {
+    return b.kind == Boundary::Kind::velocity && b.velocity != 0.0;
+  };
+  if (r.status == "completed" && !does_work(s.left) && !does_work(s.right) &&
+      de_to == std::string("initial") && de > kEnergyGrowthWarning) {
+    r.warnings.push_back(fmt::format(
+        "the total energy rose by {:.3g} % over the run (summary.json conservation), though no "
+        "boundary does work on this scene: the schemes here conserve or dissipate energy, so "
+        "the gain is numerical (integrator {} at cfl {} on {} with stabilisation {}); a smaller "
+        "method.integrator.cfl or a stabilisation may help, and studies/stability.yaml "
+        "measures where each method stays within {} %",
+        100 * de, s.method.integrator.name, format_number(s.method.integrator.cfl),
+        s.method.discretisation, s.method.stabilisation.text(),
+        format_number(100 * kEnergyGrowthWarning)));
   }
   j["warnings"] = r.warnings;
   r.summary = j;

@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 namespace fs = std::filesystem;
 
@@ -561,7 +563,7 @@ TEST(Cli, InterruptedRunsStudyStopsAndExitsOne) {
 // changes read 1e305 (fuzzing of 2026-12-17); they are relative to the final values there.
 TEST(Cli, ConservationChangesOfASceneStartingAtRestAreFinite) {
   std::string rest = kSmall;
-  rest.replace(rest.find(", velocity: 50}"), 15, "}");
+  rest.erase(rest.find(", velocity: 50}"), 14);  // the flyer at rest too
   rest += "boundaries: {left: fixed, right: {velocity: 10}}\n";
   const auto scene = write_file("at_rest.yaml", rest);
   const fs::path out = scratch("at_rest");
@@ -591,6 +593,49 @@ TEST(Cli, ConservationChangesOfASceneStartingAtRestAreFinite) {
   c = nlohmann::json::parse(slurp(out / "summary.json"))["conservation"];
   EXPECT_EQ(c["energy_change_relative_to"], "initial");
   EXPECT_LT(std::abs(c["energy_relative_change"].get<double>()), 1e-2);  // (1.4e-3 measured)
+}
+
+// A completed run whose total energy rose by more than 1 % where no boundary does work says
+// so (summary.json warnings and stdout); status 0 stays (a sweep of unseen scenes,
+// 2026-12-18: ssprk2 + viscosity on SPH ended with status 0 at +10 % of its energy).
+TEST(Cli, EnergyGainedWithoutBoundaryWorkIsWarned) {
+  const std::string soft = R"(scene: soft
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  foam:  {model: linear_elastic, density: 300, bulk_modulus: 0.2e9, shear_modulus: 0.1e9}
+bodies:
+  - {name: flyer,  material: steel, from: -0.02, to: -0.002, velocity: 10}
+  - {name: layer,  material: foam,  from: -0.002, to: 0.0}
+  - {name: target, material: steel, from: 0.0,    to: 0.04}
+interfaces: bonded
+output: {times: [10e-6]}
+method: {discretisation: sph, spacing: 5e-4, stabilisation: viscosity, integrator: {name: ssprk2}}
+)";
+  const auto scene = write_file("soft_gain.yaml", soft);
+  const fs::path out = scratch("energy_gain");
+  const auto run = [&](const std::string& sets) {
+    Result r = fctlab("run '" + scene.string() + "' " + sets + " --out '" + out.string() + "'");
+    EXPECT_EQ(r.status, 0) << r.err;
+    return std::pair{r, nlohmann::json::parse(slurp(out / "summary.json"))};
+  };
+  const auto warned = [](const nlohmann::json& j) {
+    for (const auto& w : j["warnings"])
+      if (w.get<std::string>().find("total energy rose by") != std::string::npos) return true;
+    return false;
+  };
+  auto [r, j] = run("");
+  EXPECT_GT(j["conservation"]["energy_relative_change"].get<double>(), 0.05);  // (+10.5 %)
+  EXPECT_TRUE(warned(j)) << j["warnings"].dump();
+  EXPECT_NE(r.out.find("fctlab: warning:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("integrator ssprk2 at cfl 0.5"), std::string::npos) << r.out;
+  // The same scene under the leapfrog loses energy to the viscosity: no warning.
+  std::tie(r, j) = run("--set method.integrator.name=leapfrog");
+  EXPECT_LT(j["conservation"]["energy_relative_change"].get<double>(), 0.0);
+  EXPECT_FALSE(warned(j)) << j["warnings"].dump();
+  // A driven end does work: the energy it brings in is not a gain of the method.
+  std::tie(r, j) = run("--set method.integrator.name=leapfrog --set 'boundaries.right={velocity: -5}'");
+  EXPECT_GT(j["conservation"]["energy_relative_change"].get<double>(), 0.01);
+  EXPECT_FALSE(warned(j)) << j["warnings"].dump();
 }
 
 // Under nohup (SIGHUP ignored by the caller) a hang-up does not stop the run.
