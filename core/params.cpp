@@ -467,14 +467,37 @@ struct KeyWalk {
   const std::string& file;
   std::vector<YAML::Node> ancestors;  ///< the blocks that contain the one being walked
   std::size_t blocks = 0;             ///< blocks walked so far, aliases expanded
+  bool lines = true;                  ///< the marks are lines of `file` (not of a --set value)
   static constexpr std::size_t kMaxBlocks = 100000;  ///< a scene or study has hundreds
 };
 
+/// The same walk refuses tags outside YAML's core schema (`density: !foo 7800`,
+/// `!!binary`), which yaml-cpp keeps but this reader does not interpret: the value was read
+/// as if the tag were not there (a sweep of unseen scenes, 2026-12-18). Untagged nodes carry
+/// "?" (plain) or "!" (quoted); the core tags (!!float, !!int, ...) state a type, which the
+/// readers check as they read (convert: !!str on a number is text).
+void check_no_tag(const YAML::Node& n, const std::string& path, const KeyWalk& w,
+                  const std::string& at) {
+  const std::string& tag = n.Tag();
+  if (tag.empty() || tag == "?" || tag == "!") return;
+  const std::string core = "tag:yaml.org,2002:";  // how yaml-cpp spells !!float, !!str, ...
+  const bool is_core = tag.rfind(core, 0) == 0;
+  const std::string name = is_core ? tag.substr(core.size()) : tag;
+  for (const char* known : {"str", "int", "float", "bool", "null", "map", "seq"})
+    if (is_core && name == known) return;
+  throw InputError(fmt::format("{}{}: {}: a YAML tag ('{}'), which this reader does not "
+                               "interpret; expected the value without it (or one of YAML's "
+                               "core tags: !!str, !!int, !!float, !!bool, !!null, !!map, !!seq)",
+                               w.file, at, path.empty() ? "(top level)" : path,
+                               is_core ? "!!" + name : tag));
+}
+
 void check_unique_keys(const YAML::Node& n, const std::string& path, KeyWalk& w) {
-  if (!n.IsSequence() && !n.IsMap()) return;
   const auto at = [&](const YAML::Mark& m) {
-    return m.is_null() ? std::string() : ":" + std::to_string(m.line + 1);
+    return m.is_null() || !w.lines ? std::string() : ":" + std::to_string(m.line + 1);
   };
+  check_no_tag(n, path, w, at(n.Mark()));
+  if (!n.IsSequence() && !n.IsMap()) return;
   for (const auto& a : w.ancestors) {
     if (a.is(n)) {
       throw InputError(fmt::format("{}{}: {}: an alias refers to a block that contains it (a "
@@ -495,8 +518,15 @@ void check_unique_keys(const YAML::Node& n, const std::string& path, KeyWalk& w)
   } else {
     std::set<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
-      const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+      if (!it->first.IsScalar()) {  // `~: 1`, `[a]: 1`, `? {a: 1}`: no key path names them
+        throw InputError(fmt::format("{}{}: {}: a key that is {}; expected a name (key: value)",
+                                     w.file, at(it->first.Mark()),
+                                     path.empty() ? "(top level)" : path,
+                                     it->first.IsNull() ? "null (~)" : describe(it->first)));
+      }
+      const std::string key = it->first.Scalar();
       const std::string sub = path.empty() ? key : path + "." + key;
+      check_no_tag(it->first, sub, w, at(it->first.Mark()));
       if (key == "<<") {  // yaml-cpp reads a merge key as an ordinary key named "<<"
         throw InputError(fmt::format("{}{}: {}: a YAML merge key ('<<'), which this reader does "
                                      "not support; expected the keys written out (an alias of "
@@ -539,6 +569,9 @@ void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx)
     throw InputError(fmt::format("--set '{}': value is not valid YAML: {}", item, e.msg));
   }
   if (!parsed.IsDefined() || parsed.IsNull()) parsed = YAML::Node(value);
+  const std::string what = fmt::format("--set '{}'", item);  // (its lines are not the file's)
+  KeyWalk walk{what, {}, 0, false};
+  check_unique_keys(parsed, path, walk);  // tags, repeated and merge keys in the value too
   YAML::Node cur = root;
   std::string sofar;
   for (std::size_t i = 0; i < parts.size(); ++i) {

@@ -216,6 +216,39 @@ TEST(Scene, MergeKeysAndSecondDocumentsAreRefused) {
   EXPECT_EQ(error_of(std::string("---\n") + kGood + "...\n"), "");  // one document, marked
 }
 
+TEST(Scene, UnknownTagsAndKeysThatAreNoNamesAreRefused) {
+  // yaml-cpp keeps a tag and reads the value as if it were not there: `!foo 7800` ran as 7800
+  // (a sweep of unseen scenes, 2026-12-18). YAML's core tags state a type and stay valid.
+  std::string msg = error_of(replace(kGood, "density: 7800", "density: !foo 7800"));
+  EXPECT_NE(msg.find("test.yaml:3: materials.steel.density: a YAML tag ('!foo')"),
+            std::string::npos)
+      << msg;
+  msg = error_of(replace(kGood, "bodies:", "bodies: !!binary"));
+  EXPECT_NE(msg.find("test.yaml:4: bodies: a YAML tag ('!!binary')"), std::string::npos) << msg;
+  msg = error_of(replace(kGood, "steel: {", "!key steel: {"));
+  EXPECT_NE(msg.find("test.yaml:3: materials.steel: a YAML tag ('!key')"), std::string::npos)
+      << msg;
+  msg = error_of(kGood, {"method.spacing=!foo 1e-4"});
+  EXPECT_NE(msg.find("--set 'method.spacing=!foo 1e-4': method.spacing: a YAML tag ('!foo')"),
+            std::string::npos)
+      << msg;
+  EXPECT_EQ(error_of(replace(kGood, "spacing: 1.25e-4", "spacing: !!float 1.25e-4")), "");
+  EXPECT_EQ(error_of(replace(kGood, "bodies:", "bodies: !!seq")), "");
+  // A key `~` (null), or a list or mapping as a key, was reported without its line or path.
+  msg = error_of(replace(kGood, "method:\n", "method:\n  ~: 3\n"));
+  EXPECT_NE(msg.find("test.yaml:10: method: a key that is null (~); expected a name"),
+            std::string::npos)
+      << msg;
+  msg = error_of(std::string(kGood) + "[a, b]: 1\n");
+  EXPECT_NE(msg.find("test.yaml:11: (top level): a key that is a list; expected a name"),
+            std::string::npos)
+      << msg;
+  // Inside a --set value, repeated keys are refused as in the file.
+  msg = error_of(kGood, {"method.fct={limiter: widened, limiter: zalesak}"});
+  EXPECT_NE(msg.find("method.fct.limiter: the key appears twice in its block"), std::string::npos)
+      << msg;
+}
+
 TEST(Scene, ADirectoryGivenAsTheSceneIsNamedAsOne) {
   // It read as an empty file ("the scene is empty").
   try {
