@@ -249,6 +249,25 @@ TEST(Scene, UnknownTagsAndKeysThatAreNoNamesAreRefused) {
       << msg;
 }
 
+// The short forms the README documents: one output time as a number, `[]` for none (the end
+// time alone; stabilisation none), a list of one stabilisation as its name.
+TEST(Scene, ShortFormsOfTimesAndStabilisationReadAsDocumented) {
+  Scene s = read(kGood, {"output.times=5e-6", "end_time=8e-6"}).scene;
+  EXPECT_EQ(s.output_times, std::vector<double>{5e-6});
+  EXPECT_EQ(s.end_time, 8e-6);
+  s = read(kGood, {"output.times=[]", "end_time=8e-6"}).scene;
+  EXPECT_EQ(s.output_times, std::vector<double>{8e-6});
+  EXPECT_NE(error_of(kGood, {"output.times=[]"}).find("give output.times or end_time"),
+            std::string::npos);
+  s = read(kGood, {"method.stabilisation=[fct]"}).scene;
+  EXPECT_TRUE(s.method.stabilisation.fct);
+  EXPECT_FALSE(s.method.stabilisation.viscosity);
+  s = read(kGood, {"method.stabilisation=[]"}).scene;
+  EXPECT_EQ(s.method.stabilisation.text(), "none");
+  EXPECT_NE(error_of(kGood, {"output.times={a: 1}"}).find("expected a list of times"),
+            std::string::npos);
+}
+
 TEST(Scene, ADirectoryGivenAsTheSceneIsNamedAsOne) {
   // It read as an empty file ("the scene is empty").
   try {
