@@ -8,6 +8,8 @@ namespace fctlab {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// A jump of the exact field below this fraction of the field's scene scale is round-off.
+constexpr double kNoJump = 1e-6;
 }
 
 const char* field_name(Field f) { return f == Field::velocity ? "velocity" : "stress"; }
@@ -57,7 +59,7 @@ double front_width(const std::vector<ProfilePoint>& profile, Field f, double X_j
 }
 
 FieldError measure_error(const std::vector<ProfilePoint>& profile, const ExactSolution& exact,
-                         Field f, double t, double spacing) {
+                         Field f, double t, double spacing, double scale) {
   FieldError e;
   e.time = t;
   e.field = f;
@@ -91,7 +93,11 @@ FieldError measure_error(const std::vector<ProfilePoint>& profile, const ExactSo
       biggest = &j;
     }
   }
+  if (!(J > kNoJump * scale)) biggest = nullptr;  // round-off: no front to measure
   if (!(J > 0)) J = emax - emin;
+  // A field uniform at t but for round-off (waves that cancel in a bonded bar): the scene's
+  // scale instead (a sweep of unseen scenes, 2026-12-18: overshoot 1.8e15, the round-off J).
+  if (!(J > kNoJump * scale) && scale > 0) J = scale;
   if (J > 0) {
     e.overshoot = std::max(0.0, umax - emax) / J;
     e.undershoot = std::max(0.0, emin - umin) / J;

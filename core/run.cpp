@@ -247,11 +247,16 @@ constexpr double kEnergyGrowthWarning = 0.01;
 /// stress: the largest impedance times it, the stress of a rigid-wall impact) is a numerical
 /// failure. Ringing of the unstabilised schemes stays near 0.3 of the largest jump, far below.
 constexpr double kMaxExcursion = 10;
-void check_excursion(const std::vector<ProfilePoint>& prof, const ExactSolution& exact, Field f,
-                     double t, const Scene& s, long step) {
+/// The scene's scale of a field (m/s, Pa): velocity the spread of the initial and prescribed
+/// velocities, stress the largest impedance times it (the stress of a rigid-wall impact).
+double field_scale(const Scene& s, Field f) {
   double z = 0;
   for (const auto& m : s.materials) z = std::max(z, m.model->impedance());
-  const double scale = f == Field::velocity ? s.velocity_scale() : z * s.velocity_scale();
+  return f == Field::velocity ? s.velocity_scale() : z * s.velocity_scale();
+}
+void check_excursion(const std::vector<ProfilePoint>& prof, const ExactSolution& exact, Field f,
+                     double t, const Scene& s, long step) {
+  const double scale = field_scale(s, f);
   const auto [lo, hi] = exact.range(f, t);
   double worst = 0, at = 0;
   for (const ProfilePoint& p : prof) {
@@ -479,7 +484,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
           std::vector<FieldError> errors;
           std::string breakpoints;
           for (Field f : {Field::velocity, Field::stress}) {
-            errors.push_back(measure_error(prof, *exact.exact, f, T, s.method.spacing));
+            errors.push_back(
+                measure_error(prof, *exact.exact, f, T, s.method.spacing, field_scale(s, f)));
             breakpoints += exact_breakpoints(*exact.exact, s, f, T);
             check_excursion(prof, *exact.exact, f, T, s, integ.stats().steps);
           }

@@ -88,6 +88,37 @@ TEST(Diagnostics, KnownPerturbationGivesKnownNorms) {
   EXPECT_NEAR(e3.undershoot, 2.5 / 25.0, 1e-9);
 }
 
+// A bonded foam bar whose exact stress is uniform at t but for round-off (the waves of an
+// impact and of a driven end cancel): the overshoot was relative to that round-off "jump"
+// (1.8e15 in summary.json; a sweep of unseen scenes, 2026-12-18). With the scene's scale of
+// the field it is relative to that scale, and the round-off front has no width.
+TEST(Diagnostics, AFieldWithoutAJumpAtTMeasuresOvershootAgainstTheScenesScale) {
+  Scene s;
+  s.name = "uniform_at_t";
+  s.materials.push_back({"foam", std::make_shared<LinearElastic>(300, 0.2e9, 0.1e9)});
+  s.bodies.push_back({"flyer", 0, -0.01, 0.0, 200.0});
+  s.bodies.push_back({"target", 0, 0.0, 0.03, 0.0});
+  s.right.kind = Boundary::Kind::velocity;
+  s.right.velocity = -3;
+  s.interfaces = InterfaceKind::bonded;
+  const double t = 7.589466384404111e-05;
+  s.end_time = t;
+  s.output_times = {t};
+  s.method.spacing = 1e-3;
+  const ExactSolution ex(s);
+  const auto [lo, hi] = ex.range(Field::stress, t);
+  const double scale = s.materials[0].model->impedance() * s.velocity_scale();  // Pa
+  ASSERT_LT(hi - lo, 1e-6 * scale) << "the exact stress is not uniform at t";
+  auto p = exact_profile(s, ex, t, 1e-3);
+  p[5].stress = hi + 0.01 * scale;
+  const FieldError e = measure_error(p, ex, Field::stress, t, 1e-3, scale);
+  EXPECT_NEAR(e.overshoot, 0.01, 1e-9);
+  EXPECT_TRUE(std::isnan(e.front_width));
+  // Without a scale the old definition stands (J = the exact field's round-off jump or range).
+  const FieldError raw = measure_error(p, ex, Field::stress, t, 1e-3);
+  EXPECT_GT(raw.overshoot, 1e3);
+}
+
 TEST(Diagnostics, FrontWidthOfALinearRampIsMeasuredInSpacings) {
   // A ramp from 0 to 1 over 10 samples of spacing 1: the 10-90 % width is 8 spacings.
   std::vector<ProfilePoint> p;
