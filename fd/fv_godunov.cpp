@@ -9,8 +9,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 
+#include "core/integrator.hpp"
 #include "limiters/fct_params.hpp"
 #include "fd/fv_riemann.hpp"
 
@@ -92,6 +94,7 @@ GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
   limiter_ = block.limiter;
   time_ = block.time;
   characteristic_ = block.characteristic;
+  limiter_where_ = p.where("limiter");
   if (st.fct) fct_ = limiters::read_fct_options(method);
 
   const std::string& integ = scene.method.integrator.name;
@@ -670,6 +673,41 @@ void GodunovFv::resum_positions(std::span<double> y) const {
       y[i + 1] = y[i] + grid_.cell_dX[j] + cell_compliance_[j] * y[sigma0 + j];  // m
     }
   }
+}
+
+/// With lax_wendroff (phi = 1) the semi-discrete MUSCL slope is the jump on the downwind side
+/// (slopes_with), so both traces at a face are the mean of its two cells and the Godunov flux
+/// is the central one: on a uniform grid each characteristic family's Fourier mode k has the
+/// eigenvalue -+i (c / dX) sin(k dX), no dissipation. One step multiplies it by R(i y) with
+/// |y| <= cfl (c dt / dX = cfl at the stiffest cell), so the step is linearly stable only
+/// where |R(i y)| <= 1 on [-cfl, cfl]: ssprk3 to sqrt(3) = 1.73, ssprk2 and forward Euler
+/// nowhere (|R(i y)|^2 = 1 + y^4 / 4 and 1 + y^2). Measured on the flyer over 100 us: ssprk3
+/// stable at 1.6, status 3 at 1.75; ssprk2 +0.3 % energy at 0.1, status 3 at 0.2 and above.
+/// With FCT the filter's diffusion holds the growth back where the limiter removes the
+/// antidiffusion, so such runs finished with status 0 and stress overshoots of 10-55 times
+/// the largest jump (a sweep of unseen FV scenes, 2026-12-18): FCT limits a high-order step
+/// that has to be stable on its own. Integrators without a stability function (implicit,
+/// adaptive, PETSc's) are not checked.
+std::vector<std::string> GodunovFv::integrator_warnings(const Integrator& integ,
+                                                        double cfl) const {
+  if (time_ != Time::semi_discrete || limiter_ != limiters::TvdLimiter::lax_wendroff) return {};
+  double worst = 1.0, at = 0.0;
+  constexpr int kSamples = 400;
+  for (int k = 1; k <= kSamples; ++k) {
+    const double y = cfl * k / kSamples;
+    const auto r = integ.stability_function(std::complex<double>(0.0, y));
+    if (!r) return {};
+    if (std::abs(*r) > worst) worst = std::abs(*r), at = y;
+  }
+  if (!(worst > 1.0 + 1e-12)) return {};
+  return {fmt::format(
+      "{}: lax_wendroff slopes make the semi-discrete form the central scheme (eigenvalues "
+      "+-i c/dX sin(k dX), no dissipation), which {} at cfl {} does not keep stable: "
+      "|R(i y)| = {:.6g} per step at y = {:.3g} (R the method's stability function){}; use a "
+      "TVD limiter (mc is the default without FCT), or an integrator whose stability region "
+      "holds the imaginary axis to cfl (ssprk3: to sqrt(3) = 1.73)",
+      limiter_where_, integ.name(), format_number(cfl), worst, at,
+      fct_ ? "; the FCT filter can hold the growth back as large errors, not remove it" : "")};
 }
 
 double GodunovFv::momentum(std::span<const double> y) const {

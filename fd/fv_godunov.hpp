@@ -174,6 +174,9 @@ class GodunovFv final : public Discretisation {
   Totals totals(std::span<const double> y) const override;
   std::vector<std::string> components() const override;
   double boundary_impulse() const override { return impulse_; }
+  /// The semi-discrete form with lax_wendroff slopes is the central scheme: warns when the
+  /// integrator's stability region leaves out its eigenvalues (below, at the definition).
+  std::vector<std::string> integrator_warnings(const Integrator& integ, double cfl) const override;
 
   const StaggeredGrid& grid() const { return grid_; }
   limiters::TvdLimiter limiter() const { return limiter_; }
@@ -206,6 +209,7 @@ class GodunovFv final : public Discretisation {
   limiters::TvdLimiter limiter_ = limiters::TvdLimiter::mc;
   Time time_ = Time::one_step;
   bool characteristic_ = true;
+  std::string limiter_where_;  ///< "file:line: method.fv.limiter", for the warnings about it
   std::optional<limiters::FctOptions> fct_;
   limiters::FctWorkspace fct_work_;
   limiters::ZalesakWorkspace zalesak_work_;

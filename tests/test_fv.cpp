@@ -829,6 +829,45 @@ TEST(FvParams, ForwardEulerOnTheSemiDiscreteFormWarnsAboveHalf) {
   EXPECT_GT(vmax, 1e3);  // the warning is right
 }
 
+TEST(FvParams, LaxWendroffSlopesWarnWhereTheIntegratorLeavesTheImaginaryAxis) {
+  // Semi-discrete with phi = 1 is the central scheme (eigenvalues -+i c/dX sin(k dX)):
+  // ssprk3 is stable to cfl sqrt(3), ssprk2 at none (|R(i y)|^2 = 1 + y^4 / 4). With FCT the
+  // filter had held ssprk2's growth back as stress overshoots of 10-55 x the largest jump, at
+  // status 0 (a sweep of unseen FV scenes, 2026-12-18).
+  const auto warnings = [](const std::string& integ, const std::string& cfl,
+                           const std::string& stab) {
+    FvRun r({"method.fv.time=semi_discrete", "method.fv.limiter=lax_wendroff",
+             "method.integrator.name=" + integ, "method.integrator.cfl=" + cfl,
+             "method.stabilisation=" + stab});
+    return r.d->integrator_warnings(*r.integ, r.file.scene.method.integrator.cfl);
+  };
+  auto w = warnings("ssprk2", "0.2", "none");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("method.fv.limiter: lax_wendroff slopes make the semi-discrete form the "
+                      "central scheme"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NE(w[0].find("|R(i y)| = 1.0002 per step at y = 0.2"), std::string::npos) << w[0];
+  w = warnings("ssprk2", "0.5", "fct");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("the FCT filter can hold the growth back"), std::string::npos) << w[0];
+  EXPECT_TRUE(warnings("ssprk3", "1.7", "none").empty());
+  EXPECT_EQ(warnings("ssprk3", "1.75", "none").size(), 1u);
+  EXPECT_EQ(warnings("forward_euler", "0.1", "none").size(), 1u);
+  // The TVD limiters and the one-step form are not the central scheme.
+  FvRun mc({"method.fv.time=semi_discrete", "method.fv.limiter=mc",
+            "method.integrator.name=ssprk2"});
+  EXPECT_TRUE(mc.d->integrator_warnings(*mc.integ, 0.5).empty());
+  // The warning is right: ssprk2 on the central scheme blows up (the flyer, 60 us).
+  FvRun bad({"method.fv.time=semi_discrete", "method.fv.limiter=lax_wendroff",
+             "method.integrator.name=ssprk2", "method.integrator.cfl=0.5"});
+  bad.advance(60e-6);
+  double vmax = 0;
+  for (std::size_t j = 0; j < bad.fv->grid().cells(); ++j)
+    vmax = std::max(vmax, std::abs(bad.y()[bad.fv->grid().nodes() + j]));
+  EXPECT_GT(vmax, 1e3);
+}
+
 TEST(FvParams, PostStepFctFilterWarnsAboveItsGridScaleBound) {
   // One-step update + the filter's diffusion eta1 = 1/8 (fd/fv_godunov.cpp): stable only for
   // cfl <= sqrt(1 - 2 eta1) = 0.866 with the Lax-Wendroff correction (the default under FCT)
