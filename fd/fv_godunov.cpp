@@ -649,29 +649,54 @@ void GodunovFv::fct_filter(double dt, std::span<const double> y_old, std::span<d
   // rho0 dX) and stress (weights dX / M, so the strain is conserved), chain by chain.
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
   const std::span<const double> mass(cell_mass_), compliance(cell_compliance_);
-  for (const FctChain& ch : grid_.chains) {
-    const double eps = dt * ch.max_c_over_dX;  // Courant number c dt / dX
-    const std::size_t n = ch.cell_end - ch.cell_begin;
-    limiters::fct_correct(y_old.subspan(nn + ch.cell_begin, n),
-                          y_new.subspan(nn + ch.cell_begin, n), mass.subspan(ch.cell_begin, n), eps,
-                          *fct_, fct_work_);
-    limiters::fct_correct(y_old.subspan(nn + nc + ch.cell_begin, n),
-                          y_new.subspan(nn + nc + ch.cell_begin, n),
-                          compliance.subspan(ch.cell_begin, n), eps, *fct_, fct_work_);
+  const auto filter = [&](std::size_t c0, std::size_t c1, double max_c_over_dX) {
+    const double eps = dt * max_c_over_dX;  // Courant number c dt / dX
+    const std::size_t n = c1 - c0;
+    limiters::fct_correct(y_old.subspan(nn + c0, n), y_new.subspan(nn + c0, n),
+                          mass.subspan(c0, n), eps, *fct_, fct_work_);
+    limiters::fct_correct(y_old.subspan(nn + nc + c0, n), y_new.subspan(nn + nc + c0, n),
+                          compliance.subspan(c0, n), eps, *fct_, fct_work_);
+  };
+  // A separable interface closed in this step carries the wave as a bonded one does, so the
+  // bodies on either side are filtered as one chain: as separate chains, the closed chain
+  // ends were diffused every step and never antidiffused (fct.hpp, chain ends), at an
+  // interface that a front leaves at once. A PMMA flyer on steel at 10 m/s and Courant 0.1
+  // then sent a wave train of 128 % / 153 % stress over- and undershoot into the steel, where
+  // the bonded scene, the same high-order step bit for bit, has 0 % / 0.9 % (a sweep of
+  // unseen scenes, 2026-12-18). Separable scenes have one chain per body, contact k between
+  // bodies k and k + 1 (StaggeredGrid), and a body's cells follow its predecessor's.
+  const std::vector<FctChain>& chains = grid_.chains;
+  const bool one_chain_per_body = chains.size() == contacts_.size() + 1;  // separable
+  for (std::size_t a = 0; a < chains.size();) {
+    std::size_t b = a;
+    double c_over_dX = chains[a].max_c_over_dX;
+    while (b + 1 < chains.size() && one_chain_per_body && closed_[b]) {
+      ++b;
+      c_over_dX = std::max(c_over_dX, chains[b].max_c_over_dX);
+    }
+    filter(chains[a].cell_begin, chains[b].cell_end, c_over_dX);
+    resum_positions(a, b, y_new);
+    a = b + 1;
   }
-  resum_positions(y_new);
   ++stats_.corrections;
 }
 
-void GodunovFv::resum_positions(std::span<double> y) const {
-  // x_{j+1/2} = x_{j-1/2} + dX_j (1 + sigma_j / M_j) from each chain's left face; the chain's
-  // last face keeps its integrated position (the filter conserves the chain's total strain).
+void GodunovFv::resum_positions(std::size_t a, std::size_t b, std::span<double> y) const {
+  // x_{j+1/2} = x_{j-1/2} + dX_j (1 + sigma_j / M_j) from the left face of chain a on; the
+  // last face of chain b keeps its integrated position (the filter conserves the total strain
+  // of the chains it filtered as one). Between two chains filtered as one (a closed contact,
+  // whose cells may have exchanged strain) the next body's first face keeps its gap to the
+  // face before it.
   const std::size_t sigma0 = grid_.nodes() + grid_.cells();  // offset of the stress block
-  for (const FctChain& ch : grid_.chains) {
-    for (std::size_t j = ch.cell_begin; j + 1 < ch.cell_end; ++j) {
+  for (std::size_t c = a; c <= b; ++c) {
+    const FctChain& ch = grid_.chains[c];
+    const bool more = c < b;  // contact c, to chain c + 1, follows
+    const double gap = more ? y[contacts_[c].node_r] - y[contacts_[c].node_l] : 0.0;  // m
+    for (std::size_t j = ch.cell_begin; j < (more ? ch.cell_end : ch.cell_end - 1); ++j) {
       const std::size_t i = grid_.left_node[j];
       y[i + 1] = y[i] + grid_.cell_dX[j] + cell_compliance_[j] * y[sigma0 + j];  // m
     }
+    if (more) y[contacts_[c].node_r] = y[contacts_[c].node_l] + gap;
   }
 }
 

@@ -269,7 +269,8 @@ class GodunovFv final : public Discretisation {
   void apply_corrections(double dt, std::span<double> y_new) const;
   void zalesak(double dt, std::span<double> y_new);
   void fct_filter(double dt, std::span<const double> y_old, std::span<double> y_new);
-  void resum_positions(std::span<double> y) const;
+  /// Face positions from the strains over chains a .. b, filtered as one (fct_filter).
+  void resum_positions(std::size_t a, std::size_t b, std::span<double> y) const;
   double momentum(std::span<const double> y) const;
 };
 

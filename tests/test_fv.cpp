@@ -868,6 +868,56 @@ TEST(FvParams, LaxWendroffSlopesWarnWhereTheIntegratorLeavesTheImaginaryAxis) {
   EXPECT_GT(vmax, 1e3);
 }
 
+// A separable interface that stays closed carries the wave as a bonded one: with the paper's
+// post-step filter the two bodies are then one chain. As separate chains their closed ends
+// were diffused every step and never antidiffused, and a PMMA flyer on steel sent a wave
+// train of 128 % / 153 % stress over- and undershoot into the steel at Courant 0.1 (a sweep
+// of unseen scenes, 2026-12-18); the bonded scene, the same high-order step, had 0 / 0.9 %.
+TEST(FvFct, AClosedSeparableInterfaceIsFilteredAsABondedOne) {
+  const std::string pmma_on_steel = R"(scene: pmma_on_steel
+materials:
+  pmma:  {model: linear_elastic, density: 1180, bulk_modulus: 5.1e9, shear_modulus: 1.7e9}
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+bodies:
+  - {name: flyer,  material: pmma,  from: -0.02, to: 0.0, velocity: 10}
+  - {name: target, material: steel, from: 0.0,   to: 0.06}
+interfaces: separable
+output: {times: [5e-6]}
+method:
+  discretisation: fv
+  spacing: 5e-4
+  integrator: {name: ssprk3, cfl: 0.1}
+  stabilisation: fct
+  fct: {limiter: boris_book}
+  fv: {time: semi_discrete}
+)";
+  for (const std::string time : {"semi_discrete", "one_step"}) {
+    std::vector<std::string> sets = {"method.fv.time=" + time};
+    if (time == "one_step") sets.push_back("method.integrator.name=forward_euler");
+    FvRun separable(sets, pmma_on_steel);
+    sets.push_back("interfaces=bonded");
+    FvRun bonded(sets, pmma_on_steel);
+    separable.advance(5e-6);  // the contact closes at the impact and opens after about 16 us
+    bonded.advance(5e-6);
+    ASSERT_TRUE(separable.fv->contact_closed(0)) << time;
+    const std::size_t nc = separable.fv->grid().cells();
+    ASSERT_EQ(bonded.fv->grid().cells(), nc);
+    // Velocity and stress, cell by cell, relative to their scales (m/s, Pa).
+    const auto sv = separable.y().subspan(separable.fv->grid().nodes());
+    const auto bv = bonded.y().subspan(bonded.fv->grid().nodes());
+    double worst = 0;
+    for (std::size_t j = 0; j < nc; ++j) {
+      worst = std::max(worst, std::abs(sv[j] - bv[j]) / 10.0);
+      worst = std::max(worst, std::abs(sv[nc + j] - bv[nc + j]) / 3e7);
+    }
+    EXPECT_LT(worst, 1e-9) << time;
+    const ExactSolution exact(separable.file.scene);
+    const FieldError e = measure_error(separable.profile(), exact, Field::stress, 5e-6, 5e-4);
+    EXPECT_LT(e.overshoot, 0.02) << time;
+    EXPECT_LT(e.undershoot, 0.02) << time;
+  }
+}
+
 TEST(FvParams, PostStepFctFilterWarnsAboveItsGridScaleBound) {
   // One-step update + the filter's diffusion eta1 = 1/8 (fd/fv_godunov.cpp): stable only for
   // cfl <= sqrt(1 - 2 eta1) = 0.866 with the Lax-Wendroff correction (the default under FCT)
