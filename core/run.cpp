@@ -363,6 +363,13 @@ void check_step_budget(Simulation& sim, std::span<const double> y0) {
   const Scene& s = sim.file.scene;
   const Discretisation& d = *sim.discretisation;
   const double dt0 = s.method.integrator.cfl * d.max_stable_dt_nonstiff(y0);  // s
+  if (!(dt0 > 0) || !std::isfinite(dt0)) {  // (0 or inf: a wave speed or spacing beyond range)
+    sim.file.root.fail("method", fmt::format("the initial stable step is {:.3g} s (cfl {} times "
+                                             "the discretisation's estimate): expected a finite "
+                                             "positive step; the materials' wave speeds or the "
+                                             "spacing are out of range",
+                                             dt0, format_number(s.method.integrator.cfl)));
+  }
   const double steps = s.end_time / dt0;
   if (!sim.integrator->properties().adaptive && std::isfinite(steps) && steps > kMaxSteps) {
     sim.file.root.fail(

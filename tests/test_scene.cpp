@@ -268,6 +268,33 @@ TEST(Scene, ShortFormsOfTimesAndStabilisationReadAsDocumented) {
             std::string::npos);
 }
 
+// Finite values whose wave speed or impedance is not: the run stopped at step 0 with status 3
+// ("step size collapse", a stable step of 0 or inf), the message naming no key (a sweep of
+// unseen scenes, 2026-12-18).
+TEST(Scene, MaterialsWhoseWaveSpeedIsOutOfRangeAreRefused) {
+  const std::string steel =
+      "steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}";
+  for (const auto& [bad, shown] : std::vector<std::pair<std::string, std::string>>{
+           {"steel: {model: linear_elastic, density: 7800, bulk_modulus: 1.7e308, "
+            "shear_modulus: 1.7e308}",
+            "K + 4G/3 = inf Pa"},
+           {"steel: {model: linear_elastic, density: 1e-300, bulk_modulus: 222.5e9, "
+            "shear_modulus: 85.3e9}",
+            "wave speed sqrt((K + 4G/3) / density) = inf m/s"},
+           {"steel: {model: linear_elastic, density: 1e308, bulk_modulus: 1e-300, "
+            "shear_modulus: 0}",
+            "wave speed sqrt((K + 4G/3) / density) = 0 m/s"}}) {
+    const std::string msg = error_of(replace(kGood, steel, bad));
+    EXPECT_NE(msg.find("test.yaml:3: materials.steel: K + 4G/3 ="), std::string::npos) << msg;
+    EXPECT_NE(msg.find(shown), std::string::npos) << msg;
+  }
+  // Far from the usual, but representable: accepted.
+  EXPECT_EQ(error_of(replace(kGood, steel,
+                             "steel: {model: linear_elastic, density: 1e-20, bulk_modulus: 1e-10, "
+                             "shear_modulus: 0}")),
+            "");
+}
+
 TEST(Scene, ADirectoryGivenAsTheSceneIsNamedAsOne) {
   // It read as an empty file ("the scene is empty").
   try {
