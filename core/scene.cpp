@@ -135,10 +135,17 @@ SceneFile read_scene(Params root) {
                                 format_number(b.to), format_number(b.from)));
     }
     if (i > 0 && b.from < s.bodies.back().to) {
-      bp.fail("from", fmt::format("body '{}' starts at {} inside body '{}', which ends at {}: "
-                                  "bodies must be ordered left to right without overlap",
-                                  b.name, format_number(b.from), s.bodies.back().name,
-                                  format_number(s.bodies.back().to)));
+      const Body& prev = s.bodies.back();
+      // Wholly to the left of the body before it (a list out of order), or overlapping it.
+      const std::string where =
+          b.to <= prev.from
+              ? fmt::format("lies left of body '{}' ({} .. {}), which the list puts before it",
+                            prev.name, format_number(prev.from), format_number(prev.to))
+              : fmt::format("starts at {} inside body '{}', which ends at {}",
+                            format_number(b.from), prev.name, format_number(prev.to));
+      bp.fail("from", fmt::format("body '{}' {}: bodies must be ordered left to right without "
+                                  "overlap",
+                                  b.name, where));
     }
     s.bodies.push_back(b);
   }

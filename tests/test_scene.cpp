@@ -118,7 +118,10 @@ TEST(Scene, EveryKindOfBadSceneNamesTheKey) {
       {"unknown model", replace(g, "model: linear_elastic", "model: jelly"), "linear_elastic"},
       {"unknown material", replace(g, "material: steel, from: 0.0", "material: lead, from: 0.0"),
        "bodies.1.material"},
-      {"overlap", replace(g, "from: 0.0,   to", "from: -0.01,   to"), "overlap"},
+      {"overlap", replace(g, "from: 0.0,   to", "from: -0.01,   to"), "starts at -0.01 inside body"},
+      // (it read "starts at -0.1 inside body 'flyer'", which it does not touch: a sweep, 2026-12-18)
+      {"out of order", replace(g, "from: 0.0,   to: 0.10", "from: -0.1,   to: -0.05"),
+       "body 'target' lies left of body 'flyer' (-0.02 .. 0), which the list puts before it"},
       {"zero length", replace(g, "to: 0.10", "to: 0.0"), "positive length"},
       {"spacing too coarse", replace(g, "spacing: 1.25e-4", "spacing: 0.01"), "fewer than 4"},
       {"spacing too fine for memory", replace(g, "spacing: 1.25e-4", "spacing: 1e-15"), "memory"},
