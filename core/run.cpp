@@ -390,6 +390,13 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   std::vector<double> y0(d.size());
   d.initial_state(y0);
   check_step_budget(sim, y0);
+  // With timers the integrator sees the discretisation through the timing decorator (the
+  // same calls, the same numbers). Set up before the output folder is touched: the set-up's
+  // own input checks (PETSc's unread options, status 2) had emptied the folder of an earlier
+  // run and left a resolved.yaml of the refused scene (a sweep of unseen scenes, 2026-12-18).
+  std::optional<TimedDiscretisation> timed;
+  if (options.timers) timed.emplace(d);
+  integ.init(timed ? static_cast<Discretisation&>(*timed) : d, 0.0, y0);
   if (write) {
     try {
       std::filesystem::create_directories(options.out_dir);
@@ -416,11 +423,6 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   for (const auto& b : s.bodies) body_names.push_back(b.name);
 
   r.initial = d.totals(y0);
-  // With timers the integrator sees the discretisation through the timing decorator (the
-  // same calls, the same numbers).
-  std::optional<TimedDiscretisation> timed;
-  if (options.timers) timed.emplace(d);
-  integ.init(timed ? static_cast<Discretisation&>(*timed) : d, 0.0, y0);
 
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   const ProgressMode progress = options.quiet ? ProgressMode::none

@@ -157,6 +157,26 @@ TEST(Cli, CheckRejectsWhatOnlyTheIntegratorsSetUpSees) {
   EXPECT_EQ(r.status, 0) << r.err;
 }
 
+// The integrator's set-up checks input too (PETSc's unread options): a run refused there had
+// emptied the folder of an earlier run, leaving a resolved.yaml of the refused scene (a sweep
+// of unseen scenes, 2026-12-18). Like every other bad input, it now leaves the folder as it was.
+TEST(Cli, ARunRefusedAtTheIntegratorsSetUpLeavesTheFolderAsItWas) {
+  const auto f = write_file("petsc_folder.yaml", kSmall);
+  const fs::path out = scratch("petsc_folder");
+  Result r = fctlab("run '" + f.string() + "' --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string summary = slurp(out / "summary.json"), resolved = slurp(out / "resolved.yaml");
+  r = fctlab("run '" + f.string() +
+             "' --set method.integrator.name=petsc --set 'method.integrator.options=-ts_type rk "
+             "-ts_bogus 3' --quiet --out '" +
+             out.string() + "'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("PETSc did not read the option -ts_bogus"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+  EXPECT_EQ(slurp(out / "resolved.yaml"), resolved);
+  EXPECT_TRUE(fs::exists(out / "profiles.csv"));
+}
+
 // `check` and `list` exited 0 when their output could not be written; `--out ''` fell back
 // to the default folder (the contract audit of 2026-12-17).
 TEST(Cli, LostOutputAndEmptyOutFolderAreErrors) {
