@@ -273,6 +273,7 @@ class PetscIntegrator final : public Integrator {
   /// nonlinear and linear solvers read theirs in TSSetFromOptions, and PETSc ignores the rest
   /// silently (a misspelt option, or one of another type, as -ts_rk_type with -ts_type ssp).
   void check_options_used() const {
+    check_options_syntax();
     check_options_not_ours();
     std::vector<std::string> unused;
     for (const std::string& w : tokens(options_)) {
@@ -288,6 +289,41 @@ class PetscIntegrator final : public Integrator {
           "{}: PETSc did not read the option{} {} of '{}' (unknown to this PETSc, or not one of "
           "-ts_type {} or its solvers)",
           where_, unused.size() > 1 ? "s" : "", fmt::join(unused, ", "), options_, type_));
+    }
+  }
+
+  /// The string must be `-name [value]` items: PETSc skips a word that follows an option's one
+  /// value, and an option spelt with two dashes, without a word, so `-ts_type rk 4` (for
+  /// -ts_rk_type 4), `-ts_type rk ts_rk_type 5dp` and `hello world` ran PETSc's default
+  /// method (a sweep of unseen scenes, 2026-12-18). A word after `-`, then a letter, is an
+  /// option; any other word (a number such as -1 included) is the value of the option before it.
+  void check_options_syntax() const {
+    const auto is_option = [](const std::string& w) {
+      return w.size() >= 2 && w[0] == '-' && std::isalpha(static_cast<unsigned char>(w[1]));
+    };
+    std::string last_option, last_value;  // the option before, and its value if it has one
+    for (const std::string& w : tokens(options_)) {
+      if (w.rfind("--", 0) == 0 && w.size() > 2) {
+        throw InputError(fmt::format("{}: the option '{}' of '{}' has two dashes; expected "
+                                     "-name (one dash)",
+                                     where_, w, options_));
+      }
+      if (is_option(w)) {
+        last_option = w;
+        last_value.clear();
+        continue;
+      }
+      if (!last_option.empty() && last_value.empty()) {
+        last_value = w;
+        continue;
+      }
+      throw InputError(fmt::format(
+          "{}: the word '{}' of '{}' is no option and no option's value ({}); expected -name "
+          "value items, each option with at most one value",
+          where_, w, options_,
+          last_option.empty() ? "it comes before any option"
+                              : fmt::format("{} already has the value '{}'", last_option,
+                                            last_value)));
     }
   }
 

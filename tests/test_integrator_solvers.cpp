@@ -289,7 +289,13 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
       {"-ts_type rk -ts_max_steps 3", "option -ts_max_steps of", "is set by fctlab"},
       {"-ts_type rk -ts_exact_final_time stepover", "option -ts_exact_final_time of",
        "is set by fctlab"},
-      {"-ts_type rk -ts_adapt_type basic", "option -ts_adapt_type of", "is set by fctlab"}};
+      {"-ts_type rk -ts_adapt_type basic", "option -ts_adapt_type of", "is set by fctlab"},
+      // Words that are no option and no option's value, and two dashes, which PETSc skips
+      // silently: its default method ran (a sweep of unseen scenes, 2026-12-18).
+      {"-ts_type rk 4", "the word '4' of", "-ts_type already has the value 'rk'"},
+      {"-ts_type rk ts_rk_type 5dp", "the word 'ts_rk_type' of", "is no option"},
+      {"hello world", "the word 'hello' of", "before any option"},
+      {"-ts_type rk --ts_rk_type 5dp", "option '--ts_rk_type' of", "two dashes"}};
   for (const auto& [bad, named, why] : refused) {
     SCOPED_TRACE(bad);
     try {
@@ -304,6 +310,8 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
   }
   auto implicit = build("petsc", 0.5, "{options: '-ts_type beuler -snes_rtol 1e-8 -ksp_rtol 1e-6'}");
   EXPECT_NO_THROW(implicit->init(grid, 0.0, y0));
+  auto flags = build("petsc", 0.5, "{options: '-ts_type beuler -snes_ksp_ew -ksp_rtol 1e-6'}");
+  EXPECT_NO_THROW(flags->init(grid, 0.0, y0));  // an option without a value, then the next
   // With PETSc's error control the adaptor type is the user's to choose.
   auto adaptive = build("petsc", 0.5, "{adaptive: true, options: '-ts_type rk -ts_adapt_type basic'}");
   EXPECT_NO_THROW(adaptive->init(grid, 0.0, y0));
