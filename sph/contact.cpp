@@ -35,8 +35,19 @@ bool Contact::update(const Particles& p, std::span<const double> x, std::span<co
   for (std::size_t k = 0; k < interfaces_.size(); ++k) {
     Interface& f = interfaces_[k];
     if (f.closed) {
-      const double sigma_i =
-          0.5 * (sigma[p.bodies[k].last()] + sigma[p.bodies[k + 1].first]);  // Pa
+      // The interface stress of the acoustic Riemann problem between the two face particles'
+      // stresses: each side weighted by the other's impedance, so that at a stiffness jump the
+      // soft side, whose stress the stiff one must match, decides. The plain mean let the stiff
+      // side's ringing open the interface: pure SPH of magnesium on tungsten (impedance ratio
+      // 11) opened and closed it 13 times under compression and gained 24 % energy where the
+      // bonded scene gains 0.1 % (a sweep of unseen scenes, 2026-12-18). For one material it
+      // is the mean. (The Riemann solution's velocity term, z_a z_b (v_b - v_a) / (z_a + z_b),
+      // is left out: while closed the faces' velocity difference is the scheme's noise, and
+      // with it the flyer's separation moved and the paper comparison's SPH curves with it.)
+      const std::size_t a = p.bodies[k].last(), b = p.bodies[k + 1].first;
+      const double za = p.bodies[k].rho0 * p.bodies[k].c;  // impedances, Pa s/m
+      const double zb = p.bodies[k + 1].rho0 * p.bodies[k + 1].c;
+      const double sigma_i = (zb * sigma[a] + za * sigma[b]) / (za + zb);  // Pa
       if (sigma_i > 0.0) {  // tension: the interface opens
         f.closed = false;
         ++f.openings;

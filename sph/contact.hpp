@@ -10,8 +10,10 @@
 // The state changes once per accepted step (in post_step, never inside a right-hand side, so
 // that multi-stage integrators see one smooth operator within a step):
 //   closed -> open  when the interface would carry tension: sigma_I > 0, where
-//                   sigma_I = (sigma_a + sigma_b) / 2 is the stress interpolated at the
-//                   interface between the two face particles a (last of A) and b (first of B);
+//                   sigma_I = (Z_b sigma_a + Z_a sigma_b) / (Z_a + Z_b) is the interface
+//                   stress of the acoustic Riemann problem between the stresses of the two face
+//                   particles a (last of A) and b (first of B), Z = rho0 c of each body (the
+//                   mean for one material; contact.cpp says why the velocity term is left out);
 //   open -> closed  when the faces meet: gap = (x_b - V_b/2) - (x_a + V_a/2) <= 0, with the
 //                   current particle volumes V = m / rho.
 // Initially an interface is closed when the faces touch (gap <= 1e-9 dx) and do not move

@@ -747,6 +747,34 @@ method: {discretisation: sph, spacing: 2e-4}
   EXPECT_TRUE(impact->sph->contact().closed(0));
 }
 
+TEST(Sph, AClosedInterfaceAtAStiffnessJumpStaysClosedUnderCompression) {
+  // Magnesium on tungsten (impedance ratio 11), pure SPH: the exact interface is compressed
+  // throughout. With the plain mean of the face particles' stresses the tungsten side's ringing
+  // opened and closed it 13 times and the run gained 24 % energy, the bonded one 0.1 % (a sweep
+  // of unseen scenes, 2026-12-18); weighted by the impedances (sph/contact.hpp) it stays closed
+  // and the separable run is the bonded one.
+  const std::string scene = R"(scene: mg_on_w
+materials:
+  mg: {model: linear_elastic, density: 1740, bulk_modulus: 45e9, shear_modulus: 17e9}
+  w:  {model: linear_elastic, density: 19300, bulk_modulus: 310e9, shear_modulus: 161e9}
+bodies:
+  - {name: flyer,  material: mg, from: -0.0018, to: 0.0, velocity: 1.04}
+  - {name: target, material: w,  from: 0.0,     to: 0.0045}
+output: {times: [2.9e-7]}
+method: {discretisation: sph, spacing: 2.15e-5}
+)";
+  auto sep = build({}, scene);
+  auto bon = build({"interfaces=bonded"}, scene);
+  sep->integrator->advance_to(2.9e-7, nullptr);
+  bon->integrator->advance_to(2.9e-7, nullptr);
+  EXPECT_TRUE(sep->sph->contact().closed(0));
+  EXPECT_EQ(sep->sph->contact().interfaces()[0].openings, 0);
+  const double e_sep = sep->d->totals(sep->integrator->state()).energy();
+  const double e_bon = bon->d->totals(bon->integrator->state()).energy();
+  EXPECT_LT(std::abs(e_sep / sep->initial.energy() - 1), 0.01);
+  EXPECT_NEAR(e_sep, e_bon, 1e-9 * e_bon);
+}
+
 TEST(Sph, SeparableFlyerStaysAtRestBondedFlyerIsPulled) {
   // After 30.5 us the reflected tension reaches the interface. Separable: it cannot pass, the
   // flyer stays at rest (exact 0); bonded: the tension pulls the flyer along (exact mean

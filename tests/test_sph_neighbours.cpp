@@ -87,6 +87,8 @@ BodyParticles body(std::size_t first, std::size_t count, double dx, double h_ove
   b.dx = dx;
   b.h = h_over_dx * dx;
   b.rho0 = 7800;
+  b.c = 6565.6;  // steel, m/s
+  b.modulus = b.rho0 * b.c * b.c;
   return b;
 }
 
@@ -174,6 +176,18 @@ TEST(SphContact, OpensInTensionClosesWhenFacesMeet) {
   EXPECT_TRUE(c.update(p, x, v, s, rho));
   EXPECT_TRUE(c.closed(0));
   EXPECT_EQ(c.interfaces()[0].closings, 1);
+  // At a stiffness jump each face's stress is weighted by the other side's impedance (the
+  // acoustic interface stress): a stiff side's tension that the soft side's compression
+  // outweighs keeps it closed, where the plain mean opened it.
+  p.bodies[1].rho0 = 19300;
+  p.bodies[1].c = 5000;  // Z_b = 9.65e7 Pa s/m against Z_a = 5.12e7
+  s[4] = -1e6;
+  s[5] = 1.5e6;  // mean +0.25e6; (Z_b s_a + Z_a s_b) / (Z_a + Z_b) = -0.16e6
+  EXPECT_FALSE(c.update(p, x, v, s, rho));
+  EXPECT_TRUE(c.closed(0));
+  s[5] = 2.5e6;  // (-9.65e13 + 1.28e14) / 1.48e8 = +0.21e6: tension
+  EXPECT_TRUE(c.update(p, x, v, s, rho));
+  EXPECT_FALSE(c.closed(0));
 }
 
 TEST(SphContact, BodiesApartStartOpen) {
