@@ -650,7 +650,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   // pure SPH gains energy at a stiffness jump. The threshold is the stability study's default
   // test (studies/stability.yaml, test.energy_growth), which calls such runs unstable.
   const auto does_work = [](const Boundary& b) {
-    return b.kind == Boundary::Kind::velocity && b.velocity != 0.0;
+    return b.prescribes_velocity() && b.prescribed_velocity() != 0.0;
   };
   if (r.status == "completed" && !does_work(s.left) && !does_work(s.right) &&
       de_to == std::string("initial") && de > kEnergyGrowthWarning) {

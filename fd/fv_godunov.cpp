@@ -664,13 +664,13 @@ void GodunovFv::fct_filter(double dt, std::span<const double> y_old, std::span<d
   // then sent a wave train of 128 % / 153 % stress over- and undershoot into the steel, where
   // the bonded scene, the same high-order step bit for bit, has 0 % / 0.9 % (a sweep of
   // unseen scenes, 2026-12-18). Separable scenes have one chain per body, contact k between
-  // bodies k and k + 1 (StaggeredGrid), and a body's cells follow its predecessor's.
+  // bodies k and k + 1 (StaggeredGrid), and a body's cells follow its predecessor's; bonded
+  // ones one chain and no contacts.
   const std::vector<FctChain>& chains = grid_.chains;
-  const bool one_chain_per_body = chains.size() == contacts_.size() + 1;  // separable
   for (std::size_t a = 0; a < chains.size();) {
     std::size_t b = a;
     double c_over_dX = chains[a].max_c_over_dX;
-    while (b + 1 < chains.size() && one_chain_per_body && closed_[b]) {
+    while (b < contacts_.size() && closed_[b]) {
       ++b;
       c_over_dX = std::max(c_over_dX, chains[b].max_c_over_dX);
     }
