@@ -39,7 +39,8 @@
 //         a_R - a_L = sigma_I (m_L + m_R) / (m_L m_R) > 0, so the gap opens.
 //       Pairs that are apart feel only their own cells (free faces).
 //   (c) post_step -> enforce(), after FCT: every pair with g <= 0 (a gap that closed during the
-//       step, or a contact pair whose two FCT chains corrected L and R differently) is merged
+//       step; a pair closed for the whole step FCT filters as one node, fct_chains in
+//       staggered_fd.cpp, and leaves it one) is merged
 //       inelastically: v_L = v_R = the momentum average, x_L = x_R = the mass-weighted average
 //       position (momentum and centre of mass exact). This is where bodies that were apart come
 //       into contact (the closing time is resolved to one step, the penetration is at most

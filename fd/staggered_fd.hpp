@@ -30,6 +30,7 @@
 //   2. FCT (only when the stabilisation includes fct): limiters::fct_correct on v (weights =
 //      node masses) and on sigma (weights = dX / M, so the total strain is conserved) for each
 //      FCT chain, eps = c dt / dX (the chain's largest); held nodes are left out of the chain;
+//      bodies whose separable interface was closed in the step are one chain (fct_chains);
 //   3. contact enforcement (only with separable interfaces, fd/contact.hpp step (c)).
 //
 // FCT and the leapfrog: paper eq. 7 diffuses with the differences of the old values V^n, which
@@ -120,7 +121,13 @@ class StaggeredFd final : public Discretisation {
   struct Fct {
     limiters::FctOptions options;
     limiters::FctWorkspace work;
+    /// fct_chains' velocity chain over closed separable interfaces (old, new, masses).
+    std::vector<double> merged_old, merged_new, merged_mass;
   };
+  /// FCT (step 2 of post_step) on chains a .. b filtered as one: the separable interfaces
+  /// between them were closed in the step. eps = c dt / dX.
+  void fct_chains(std::size_t a, std::size_t b, double eps, std::span<const double> y_old,
+                  std::span<double> y_new);
 
   StaggeredGrid grid_;
   std::optional<VnrViscosity> viscosity_;

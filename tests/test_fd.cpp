@@ -804,6 +804,77 @@ TEST(FdFct, LeapfrogCourantBoundOfTheDiffusionStep) {
   EXPECT_GT(unstable.max_abs_velocity(), 1e3);
 }
 
+TEST(FdFct, AClosedSeparableInterfaceIsFilteredAsABondedOne) {
+  // fd/staggered_fd.cpp, fct_chains: while a separable interface is closed, the bodies on either
+  // side are one FCT chain, the contact pair one entry of mass m_L + m_R (the bonded grid's
+  // shared node), so the run is the bonded run to round-off. As separate chains the closed ends
+  // were diffused every step and never antidiffused: on this PMMA flyer at Courant 0.1 the
+  // stress L1 was 1.5 x the bonded run's and its front twice as wide. Two bodies with free ends,
+  // and three (PMMA, steel, aluminium: both interfaces in compression) with a held left end.
+  const std::string scene = R"(scene: pmma_on_steel
+materials:
+  pmma:  {model: linear_elastic, density: 1180, bulk_modulus: 5.1e9, shear_modulus: 1.7e9}
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  al:    {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: flyer,  material: pmma,  from: -0.01, to: 0.0, velocity: 10}
+  - {name: target, material: steel, from: 0.0,   to: 0.05}
+interfaces: separable
+output: {times: [5e-6]}
+method:
+  discretisation: fd
+  spacing: 2.5e-4
+  integrator: {name: leapfrog, cfl: 0.1}
+  stabilisation: fct
+)";
+  std::string three = scene;
+  const std::string target = "  - {name: target, material: steel, from: 0.0,   to: 0.05}\n";
+  three.replace(three.find(target), target.size(),
+                "  - {name: target, material: steel, from: 0.0, to: 0.02}\n"
+                "  - {name: backing, material: al, from: 0.02, to: 0.06}\n"
+                "boundaries: {left: {velocity: 10}, right: free}\n");
+  struct Case {
+    std::string what, text;
+    std::vector<std::string> sets;
+  };
+  const std::vector<Case> cases = {
+      {"two bodies", scene, {}},
+      {"boris_book, ssprk3", scene, {"method.fct.limiter=boris_book", "method.integrator.name=ssprk3"}},
+      {"three bodies, held left end", three, {}}};
+  for (const auto& [what, text, sets] : cases) {
+    FdRun separable(sets, text);
+    std::vector<std::string> b = sets;
+    b.push_back("interfaces=bonded");
+    FdRun bonded(b, text);
+    separable.advance(5e-6);  // the flyer's release returns to the interface at 7.6 us
+    bonded.advance(5e-6);
+    const fd::StaggeredGrid& gs = separable.fd->grid();
+    const fd::StaggeredGrid& gb = bonded.fd->grid();
+    for (std::size_t k = 0; k < gs.contacts.size(); ++k) {
+      ASSERT_EQ(separable.fd->contact().status(k), 1) << what << ", contact " << k;
+    }
+    ASSERT_EQ(gs.cells(), gb.cells());
+    ASSERT_EQ(gs.nodes(), gb.nodes() + gs.contacts.size());
+    // Stresses cell by cell (Pa), velocities node by node (m/s; the pair's two nodes against
+    // the shared node), relative to their scales.
+    double worst = 0;
+    for (std::size_t j = 0; j < gs.cells(); ++j) {
+      worst = std::max(worst, std::abs(separable.y()[2 * gs.nodes() + j] -
+                                       bonded.y()[2 * gb.nodes() + j]) / 1e7);
+    }
+    for (std::size_t i = 0; i < gs.nodes(); ++i) {
+      std::size_t ib = i;  // the bonded node: one fewer per contact pair at or left of i
+      for (const fd::ContactPair& p : gs.contacts) ib -= i >= p.right_node ? 1 : 0;
+      worst = std::max(worst, std::abs(separable.y()[gs.nodes() + i] -
+                                       bonded.y()[gb.nodes() + ib]) / 10.0);
+    }
+    EXPECT_LT(worst, 1e-9) << what;
+    const FieldError es = separable.error(Field::stress, 5e-6);
+    const FieldError eb = bonded.error(Field::stress, 5e-6);
+    EXPECT_NEAR(es.L1, eb.L1, 1e-6 * eb.L1) << what;
+  }
+}
+
 // --------------------------------------------------------------------------------------------
 // Conservation
 
