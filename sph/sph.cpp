@@ -1449,32 +1449,17 @@ void SphDiscretisation::post_step(double t_new, double dt, std::span<const doubl
                                   std::span<double> y_new) {
   (void)t_new;
   const std::size_t n = n_;
-  // 1. FCT on velocity and stress, chain by chain (paper eqs. 5-11). Bodies whose separable
-  //    interface was closed in this step are filtered as one chain, as a bonded scene's bodies
-  //    are: its pairs across the interface were active (rebuild_active), so it carried the wave
-  //    as a bonded one does, and as separate chains the closed ends were diffused every step
-  //    and never antidiffused (limiters/fct.hpp, chain ends). Separable scenes have one chain
-  //    per body, interface k between bodies (chains) k and k + 1, a body's particles following
-  //    its predecessor's; bonded ones one chain and no interfaces.
+  // 1. FCT on velocity and stress, chain by chain (paper eqs. 5-11).
   if (options_.fct) {
-    for (std::size_t a = 0; a < chains_.size();) {
-      std::size_t b = a;
-      double c_over_dx = chains_[a].c_over_dx;  // 1/s
-      while (b < contact_.interfaces().size() && contact_.closed(b)) {
-        ++b;
-        c_over_dx = std::max(c_over_dx, chains_[b].c_over_dx);
-      }
-      const std::size_t first = chains_[a].first;
-      const std::size_t count = chains_[b].first + chains_[b].count - first;
-      const double eps = c_over_dx * dt;  // Courant number c dt / dx_b, the chains' largest
+    for (const Chain& c : chains_) {
+      const double eps = c.c_over_dx * dt;  // Courant number c dt / dx_b
       for (std::size_t field : {std::size_t{1}, std::size_t{2}}) {
         const auto& weight = field == 1 ? fct_weight_v_ : fct_weight_s_;
-        limiters::fct_correct(y_old.subspan(field * n + first, count),
-                              y_new.subspan(field * n + first, count),
-                              std::span(weight).subspan(first, count), eps,
+        limiters::fct_correct(y_old.subspan(field * n + c.first, c.count),
+                              y_new.subspan(field * n + c.first, c.count),
+                              std::span(weight).subspan(c.first, c.count), eps,
                               options_.fct_options, fct_work_);
       }
-      a = b + 1;
     }
     ++stats_.corrections;
   }

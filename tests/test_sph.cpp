@@ -775,65 +775,6 @@ method: {discretisation: sph, spacing: 2.15e-5}
   EXPECT_NEAR(e_sep, e_bon, 1e-9 * e_bon);
 }
 
-TEST(SphFct, AClosedSeparableInterfaceIsFilteredAsABondedOne) {
-  // sph/sph.cpp, post_step: while a separable interface is closed its cross pairs are active,
-  // so it carries the wave as a bonded one does, and FCT filters the bodies on either side as
-  // one chain, as the bonded scene's. As separate chains each closed end was diffused every
-  // step and never antidiffused: this PMMA flyer at Courant 0.1 had stress L1 1.08 x the bonded
-  // run's. Every limiter; three bodies (PMMA, steel, aluminium, both interfaces in
-  // compression) too.
-  const std::string two = R"(scene: pmma_on_steel
-materials:
-  pmma:  {model: linear_elastic, density: 1180, bulk_modulus: 5.1e9, shear_modulus: 1.7e9}
-  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
-  al:    {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
-bodies:
-  - {name: flyer,  material: pmma,  from: -0.01, to: 0.0, velocity: 10}
-  - {name: target, material: steel, from: 0.0,   to: 0.05}
-output: {times: [5e-6]}
-method:
-  discretisation: sph
-  spacing: 2.5e-4
-  integrator: {name: leapfrog, cfl: 0.1}
-  stabilisation: fct
-)";
-  std::string three = two;
-  const std::string target = "  - {name: target, material: steel, from: 0.0,   to: 0.05}\n";
-  three.replace(three.find(target), target.size(),
-                "  - {name: target, material: steel, from: 0.0, to: 0.02}\n"
-                "  - {name: backing, material: al, from: 0.02, to: 0.06}\n");
-  struct Case {
-    std::string what, text;
-    std::vector<std::string> sets;
-  };
-  const std::vector<Case> cases = {
-      {"widened", two, {}},
-      {"boris_book", two, {"method.fct.limiter=boris_book"}},
-      {"zalesak, ssprk3", two, {"method.fct.limiter=zalesak", "method.integrator.name=ssprk3"}},
-      {"three bodies", three, {}}};
-  for (const auto& [what, text, sets] : cases) {
-    auto sep = build(sets, text);
-    std::vector<std::string> b = sets;
-    b.push_back("interfaces=bonded");
-    auto bon = build(b, text);
-    sep->integrator->advance_to(5e-6, nullptr);  // the flyer's release returns at 7.6 us
-    bon->integrator->advance_to(5e-6, nullptr);
-    for (std::size_t k = 0; k < sep->sph->contact().interfaces().size(); ++k) {
-      ASSERT_TRUE(sep->sph->contact().closed(k)) << what << ", interface " << k;
-      ASSERT_EQ(sep->sph->contact().interfaces()[k].openings, 0) << what;
-    }
-    const auto ys = sep->integrator->state(), yb = bon->integrator->state();
-    ASSERT_EQ(ys.size(), yb.size());
-    const std::size_t n = ys.size() / 4;  // x | v | sigma | rho
-    double worst = 0;  // velocity (m/s) and stress (Pa) relative to their scales
-    for (std::size_t i = 0; i < n; ++i) {
-      worst = std::max(worst, std::abs(ys[n + i] - yb[n + i]) / 10.0);
-      worst = std::max(worst, std::abs(ys[2 * n + i] - yb[2 * n + i]) / 1e7);
-    }
-    EXPECT_LT(worst, 1e-9) << what;
-  }
-}
-
 TEST(Sph, SeparableFlyerStaysAtRestBondedFlyerIsPulled) {
   // After 30.5 us the reflected tension reaches the interface. Separable: it cannot pass, the
   // flyer stays at rest (exact 0); bonded: the tension pulls the flyer along (exact mean

@@ -119,32 +119,17 @@ TEST_F(Stability, RelativeErrorsOfTheLinearSchemeDoNotDependOnImpactSpeed) {
   for (const char* m : {"fd/none/leapfrog", "fd/fct/widened/leapfrog", "sph/fct/widened/leapfrog"}) {
     const auto rows = select("speed_decades", m);
     ASSERT_EQ(rows.size(), 5u) << m;  // 0.05 ... 500 m/s
-    const bool sph = std::string(m).starts_with("sph");
-    double lo = INFINITY, hi = 0, at_500 = 0;
+    double lo = INFINITY, hi = 0;
     for (const Row* r : rows) {
       ASSERT_FALSE(r->at("L1_rel").empty()) << m << " v = " << r->at("value");
       const double e = std::stod(r->at("L1_rel"));
-      if (sph && std::stod(r->at("value")) == 500) {
-        at_500 = e;
-        continue;
-      }
       lo = std::min(lo, e);
       hi = std::max(hi, e);
     }
     // FD without stabilisation is linear in the state: identical to round-off. FCT's limiter is
-    // positively homogeneous; FD's Lagrangian geometry adds O(strain) (0.4 % at 500 m/s).
+    // positively homogeneous; the Lagrangian geometry adds O(strain) (0.4 % at 500 m/s).
     const double tol = std::string(m) == "fd/none/leapfrog" ? 1e-6 : 0.01;
     EXPECT_LE(hi / lo - 1, tol) << m;
-    if (sph) {
-      // SPH's kernel sums are taken at the current positions, so its geometry is not linear
-      // once the strain v / c is not small: at 500 m/s (strain 7.6 %) the full study measured a
-      // spread of 1.8 % for this method (studies/results/stability, "spread without the last
-      // value" beside it), and since FCT filters the closed interface's bodies as one chain
-      // the quick study reads 0.9 % there (the interface's open/closed state after the
-      // release, whose faces touch at rest, follows that noise). So 0.05 .. 50 m/s (strain up
-      // to 0.76 %) within 1 %, and the 500 m/s value within the strain of their smallest.
-      EXPECT_LE(std::abs(at_500 / lo - 1), 500.0 / 6565.6) << m;
-    }
   }
 }
 
