@@ -45,8 +45,9 @@ struct ContactPair {
   double left_mass = 0, right_mass = 0;  ///< lumped node masses, kg/m^2
 };
 
-/// One independent FCT segment (DESIGN.md: separable bodies are separate chains, bonded bodies
-/// one chain). The node range leaves out held nodes, whose velocity FCT must not change.
+/// One FCT segment: one per body when separable (StaggeredFd::post_step filters the chains on
+/// either side of a closed contact as one), one for all bodies when bonded. The node range
+/// leaves out held nodes, whose velocity FCT must not change.
 struct FctChain {
   std::size_t node_begin = 0, node_end = 0;  ///< velocity chain [begin, end)
   std::size_t cell_begin = 0, cell_end = 0;  ///< stress chain [begin, end)

@@ -1449,7 +1449,15 @@ void SphDiscretisation::post_step(double t_new, double dt, std::span<const doubl
                                   std::span<double> y_new) {
   (void)t_new;
   const std::size_t n = n_;
-  // 1. FCT on velocity and stress, chain by chain (paper eqs. 5-11).
+  // 1. FCT on velocity and stress, chain by chain (paper eqs. 5-11). At a separable interface
+  //    the bodies stay separate chains even while it is closed (FD and FV filter a closed
+  //    contact's bodies as one chain). Measured on 2026-12-18 with the one-chain form: equal to
+  //    the bonded scene while closed, L1 lower in 18 and higher in 5 of 60 random separable
+  //    scenes, but in the work-precision study the 144 SPH + FCT runs' velocity L1 rose by up to
+  //    1.33x (geometric mean 1.024) and the difference form's momentum error from a median
+  //    7.6e-4 to 1.7e-3: on the flyer the faces touch at rest after the release and the contact
+  //    opens and closes there a dozen times, and filtering across it in its closed steps spread
+  //    the limiters' ringing into the flyer.
   if (options_.fct) {
     for (const Chain& c : chains_) {
       const double eps = c.c_over_dx * dt;  // Courant number c dt / dx_b
