@@ -520,7 +520,7 @@ void StaggeredFd::fct_chains(std::size_t a, std::size_t b, double eps,
   // (limiters/fct.hpp, chain ends); two equal entries L, R in one chain would do the same to
   // their neighbours (Delta = 0 between them closes eq. 9's min). A PMMA flyer on steel at
   // 10 m/s and Courant 0.1 had stress L1 1.5 x the bonded scene's and a front twice as wide
-  // (tests/test_fd_contact.cpp).
+  // (tests/test_fd.cpp, FdFct.AClosedSeparableInterfaceIsFilteredAsABondedOne).
   const std::size_t nn = grid_.nodes();
   const std::vector<FctChain>& chains = grid_.chains;
   const std::span<const double> mass(grid_.node_mass);
@@ -530,8 +530,9 @@ void StaggeredFd::fct_chains(std::size_t a, std::size_t b, double eps,
   if (a == b) {
     const FctChain& ch = chains[a];
     const std::size_t n = ch.node_end - ch.node_begin;
-    limiters::fct_correct(y_old.subspan(nn + ch.node_begin, n), y_new.subspan(nn + ch.node_begin, n),
-                          mass.subspan(ch.node_begin, n), eps, o, fct_->work);
+    limiters::fct_correct(y_old.subspan(nn + ch.node_begin, n),
+                          y_new.subspan(nn + ch.node_begin, n), mass.subspan(ch.node_begin, n),
+                          eps, o, fct_->work);
   } else {
     double* vo = fct_->merged_old.data();
     double* vn = fct_->merged_new.data();

@@ -839,7 +839,9 @@ method:
   };
   const std::vector<Case> cases = {
       {"two bodies", scene, {}},
-      {"boris_book, ssprk3", scene, {"method.fct.limiter=boris_book", "method.integrator.name=ssprk3"}},
+      {"boris_book, ssprk3",
+       scene,
+       {"method.fct.limiter=boris_book", "method.integrator.name=ssprk3"}},
       {"three bodies, held left end", three, {}}};
   for (const auto& [what, text, sets] : cases) {
     FdRun separable(sets, text);
