@@ -59,11 +59,10 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   if (method.has("fd")) read_block(method);
   if (scene.method.stabilisation.viscosity) viscosity_ = VnrViscosity::read(method);
   if (scene.method.stabilisation.fct) {
-    fct_.emplace(Fct{limiters::read_fct_options(method), {}, {}, {}, {}});
-    if (!grid_.contacts.empty()) {  // fct_chains' buffers, sized once (no allocation per step)
-      fct_->merged_old.assign(grid_.nodes(), 0.0);
-      fct_->merged_new.assign(grid_.nodes(), 0.0);
-      fct_->merged_mass.assign(grid_.nodes(), 0.0);
+    fct_.emplace(Fct{limiters::read_fct_options(method), {}, {}, {}});
+    if (!grid_.contacts.empty()) {  // fct_chains' scratch, sized once (no allocation per step)
+      fct_->ties.assign(grid_.contacts.size(), 0);
+      fct_->tied.reserve(grid_.nodes(), grid_.contacts.size());
     }
     fct_where_ = method.where("fct");
     warn_fct_stability(scene, method, fct_->options);
@@ -514,55 +513,26 @@ void StaggeredFd::fct_chains(std::size_t a, std::size_t b, double eps,
   // A separable interface closed during the step (status 1: its two end nodes L and R moved
   // as one node, fd/contact.hpp (b)) carries the wave as a bonded one does, so chains a .. b
   // are filtered as one, as the bonded grid's single chain is: cells a .. b are consecutive
-  // (the stress chain is one range), and in the velocity chain each closed pair is one entry
-  // of mass m_L + m_R (the bonded grid's shared node), gathered into Fct's buffers. As
-  // separate chains, each closed end was diffused every step and never antidiffused
-  // (limiters/fct.hpp, chain ends); two equal entries L, R in one chain would do the same to
-  // their neighbours (Delta = 0 between them closes eq. 9's min). A PMMA flyer on steel at
-  // 10 m/s and Courant 0.1 had stress L1 1.5 x the bonded scene's and a front twice as wide
-  // (tests/test_fd.cpp, FdFct.AClosedSeparableInterfaceIsFilteredAsABondedOne).
+  // (the stress chain is one range), and so are their nodes, in which each closed pair (R =
+  // L + 1) is tied: one entry of mass m_L + m_R, the bonded grid's shared node
+  // (limiters::fct_correct_tied). As separate chains, each closed end was diffused every step
+  // and never antidiffused (limiters/fct.hpp, chain ends); two equal entries L, R in one chain
+  // would do the same to their neighbours (Delta = 0 between them closes eq. 9's min). A PMMA
+  // flyer on steel at 10 m/s and Courant 0.1 had stress L1 1.5 x the bonded scene's and a
+  // front twice as wide (tests/test_fd.cpp, FdFct.AClosedSeparableInterfaceIsFilteredAsABondedOne).
   const std::size_t nn = grid_.nodes();
   const std::vector<FctChain>& chains = grid_.chains;
-  const std::span<const double> mass(grid_.node_mass);
-  const std::span<const double> compliance(grid_.cell_compliance);
   const limiters::FctOptions& o = fct_->options;
+  const std::size_t n0 = chains[a].node_begin, n = chains[b].node_end - n0;
+  std::size_t* ties = fct_->ties.data();
+  for (std::size_t c = a; c < b; ++c) ties[c - a] = grid_.contacts[c].left_node - n0;
+  limiters::fct_correct_tied(y_old.subspan(nn + n0, n), y_new.subspan(nn + n0, n),
+                             std::span<const double>(grid_.node_mass).subspan(n0, n),
+                             {ties, b - a}, eps, o, fct_->work, fct_->tied);
   const std::size_t c0 = chains[a].cell_begin, nc = chains[b].cell_end - c0;
-  if (a == b) {
-    const FctChain& ch = chains[a];
-    const std::size_t n = ch.node_end - ch.node_begin;
-    limiters::fct_correct(y_old.subspan(nn + ch.node_begin, n),
-                          y_new.subspan(nn + ch.node_begin, n), mass.subspan(ch.node_begin, n),
-                          eps, o, fct_->work);
-  } else {
-    double* vo = fct_->merged_old.data();
-    double* vn = fct_->merged_new.data();
-    double* m = fct_->merged_mass.data();
-    std::size_t n = 0;
-    for (std::size_t c = a; c <= b; ++c) {
-      std::size_t i = chains[c].node_begin;
-      if (c > a) {  // R of the closed pair c - 1 joins the entry of its L: momentum averages
-        const double mr = mass[i], ml = m[n - 1], msum = ml + mr;  // kg/m^2
-        vo[n - 1] = (ml * vo[n - 1] + mr * y_old[nn + i]) / msum;  // m/s
-        vn[n - 1] = (ml * vn[n - 1] + mr * y_new[nn + i]) / msum;
-        m[n - 1] = msum;
-        ++i;
-      }
-      for (; i < chains[c].node_end; ++i, ++n) {
-        vo[n] = y_old[nn + i];
-        vn[n] = y_new[nn + i];
-        m[n] = mass[i];
-      }
-    }
-    limiters::fct_correct({vo, n}, {vn, n}, {m, n}, eps, o, fct_->work);
-    n = 0;
-    for (std::size_t c = a; c <= b; ++c) {
-      std::size_t i = chains[c].node_begin;
-      if (c > a) y_new[nn + i++] = vn[n - 1];  // R as its L: the pair stays one node
-      for (; i < chains[c].node_end; ++i, ++n) y_new[nn + i] = vn[n];
-    }
-  }
   limiters::fct_correct(y_old.subspan(2 * nn + c0, nc), y_new.subspan(2 * nn + c0, nc),
-                        compliance.subspan(c0, nc), eps, o, fct_->work);
+                        std::span<const double>(grid_.cell_compliance).subspan(c0, nc), eps, o,
+                        fct_->work);
 }
 
 double StaggeredFd::effective_stress(std::span<const double> y, std::size_t j) const {

@@ -121,8 +121,9 @@ class StaggeredFd final : public Discretisation {
   struct Fct {
     limiters::FctOptions options;
     limiters::FctWorkspace work;
-    /// fct_chains' velocity chain over closed separable interfaces (old, new, masses).
-    std::vector<double> merged_old, merged_new, merged_mass;
+    /// fct_chains' ties (closed contact pairs) and their scratch.
+    std::vector<std::size_t> ties;
+    limiters::FctTiedWorkspace tied;
   };
   /// FCT (step 2 of post_step) on chains a .. b filtered as one: the separable interfaces
   /// between them were closed in the step. eps = c dt / dX.

@@ -171,6 +171,29 @@ class FctWorkspace {
 void fct_correct(std::span<const double> v_old, std::span<double> v, std::span<const double> mass,
                  double courant, const FctOptions& options, FctWorkspace& work);
 
+/// Scratch of fct_correct_tied: windows around the ties, or the gathered chain (sized on first
+/// use; reserve() sizes it up front, as a solver's constructor does).
+class FctTiedWorkspace {
+ public:
+  void reserve(std::size_t n, std::size_t ties);
+  std::vector<double> old_values, new_values, masses;
+};
+
+/// fct_correct on a chain some of whose neighbours (k, k + 1) are tied: they moved as one (an
+/// FD separable contact while closed, fd/contact.hpp) and enter the filter as one entry, of
+/// mass m_k + m_{k+1} and the mass-weighted mean values, whose result both get: the chain as a
+/// bonded grid would be with a shared node there. `ties` lists the k, increasing, at least two
+/// apart. The result is that of the gathered chain; `windowed` (the default) computes it bit for
+/// bit by filtering the pieces between the ties in place and then, for each tie, a window of 16
+/// entries each side as one chain, whose 8 nearest the tie it keeps (the FCT result of an entry
+/// depends on the input within 4 of it; fct_tied.cpp). It falls back to the gathered chain when
+/// a piece between two ties is shorter than 32 entries. Throws std::invalid_argument on
+/// mismatched sizes or bad ties.
+void fct_correct_tied(std::span<const double> v_old, std::span<double> v,
+                      std::span<const double> mass, std::span<const std::size_t> ties,
+                      double courant, const FctOptions& options, FctWorkspace& work,
+                      FctTiedWorkspace& tied, bool windowed = true);
+
 /// As fct_correct, on a ring: entry n-1 and entry 0 share interface n-1 (periodic test
 /// problems, closed loops of particles). All Deltas exist, so there is no end rule.
 void fct_correct_periodic(std::span<const double> v_old, std::span<double> v,

@@ -276,6 +276,77 @@ TEST(FctStreaming, BitwiseTheReferenceFormForEveryConfiguration) {
   });
 }
 
+TEST(FctTied, WindowedIsBitwiseTheGatheredChainForEveryConfiguration) {
+  // fct_correct_tied (limiters/fct_tied.cpp): the pieces between the ties filtered in place
+  // and a window of 16 entries each side of each tie filtered again as one chain must give the
+  // gathered chain's bits (an entry's result depends on the input within 4 of it). Ties near
+  // the chain's ends, several ties, pieces of every length down to the fall-back's 31, on
+  // every instruction-set variant; and the gathered chain is fct_correct of the merged entries.
+  on_every_isa([] {
+    std::mt19937_64 rng(77);
+    const std::vector<std::pair<std::size_t, std::vector<std::size_t>>> layouts = {
+        {40, {0}},        {40, {38}},       {40, {5}},          {90, {20, 60}},
+        {90, {3, 40, 80}}, {200, {31, 63}}, {200, {31, 62}},    {1100, {500, 530, 700}},
+        {64, {31}},       {100, {10, 50, 90}}};
+    for (const Config& c : all_configs()) {
+      for (const auto& [n, ties] : layouts) {
+        const auto m = make_masses(Masses::unequal, n, rng);
+        auto v_old = random_values(rng, n, -1.0, 1.0);
+        auto v = random_values(rng, n, -1.0, 1.0);
+        for (std::size_t k : ties) {  // tied pairs moved as one
+          v_old[k + 1] = v_old[k];
+          v[k + 1] = v[k];
+        }
+        auto gathered = v, windowed = v;
+        FctWorkspace w;
+        FctTiedWorkspace tw;
+        fct_correct_tied(v_old, gathered, m, ties, 0.41, c.options(), w, tw, false);
+        fct_correct_tied(v_old, windowed, m, ties, 0.41, c.options(), w, tw, true);
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          differ += std::memcmp(&gathered[i], &windowed[i], sizeof(double)) != 0;
+        }
+        EXPECT_EQ(differ, 0u) << c.name() << " n " << n << " first tie " << ties[0];
+        for (std::size_t k : ties) EXPECT_EQ(windowed[k], windowed[k + 1]) << c.name();
+        // The gathered chain by hand: merged masses and mass-weighted values.
+        std::vector<double> mo, mv, mm;
+        std::size_t t = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (t < ties.size() && ties[t] == i) {
+            const double s = m[i] + m[i + 1];
+            mo.push_back((m[i] * v_old[i] + m[i + 1] * v_old[i + 1]) / s);
+            mv.push_back((m[i] * v[i] + m[i + 1] * v[i + 1]) / s);
+            mm.push_back(s);
+            ++i;
+            ++t;
+          } else {
+            mo.push_back(v_old[i]);
+            mv.push_back(v[i]);
+            mm.push_back(m[i]);
+          }
+        }
+        fct_correct(mo, mv, mm, 0.41, c.options(), w);
+        EXPECT_EQ(std::memcmp(&mv[0], &gathered[0], sizeof(double)), 0) << c.name();
+        EXPECT_EQ(std::memcmp(&mv.back(), &gathered.back(), sizeof(double)), 0) << c.name();
+        // Momentum sum_i m_i v_i is that of the input (the FCT fluxes are antisymmetric).
+        double before = 0, after = 0, scale = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          before += m[i] * v[i];
+          after += m[i] * windowed[i];
+          scale += m[i] * (std::abs(v[i]) + std::abs(v_old[i]));
+        }
+        EXPECT_NEAR(after, before, 1e-13 * scale) << c.name();
+      }
+    }
+  });
+  FctWorkspace w;
+  FctTiedWorkspace tw;
+  std::vector<double> a(10, 0.0), b(10, 0.0);
+  const std::vector<std::size_t> adjacent = {3, 4}, outside = {9};
+  EXPECT_THROW(fct_correct_tied(a, b, {}, adjacent, 0.4, FctOptions{}, w, tw), std::invalid_argument);
+  EXPECT_THROW(fct_correct_tied(a, b, {}, outside, 0.4, FctOptions{}, w, tw), std::invalid_argument);
+}
+
 TEST(FctStreaming, BitwiseTheReferenceFormWithNonFiniteValues) {
   // The vector kernels take S x as a sign flip where the reference multiplies by S = +-1
   // (limiters/fct.cpp, limit_vector): the same bits except for the sign of a NaN, which must
