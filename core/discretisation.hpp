@@ -137,6 +137,16 @@ class Discretisation {
   /// elastic-wave (Courant) limit without the viscous limit. IMEX, implicit and the slow
   /// steps of multirate integrators take `cfl` times this. Default: max_stable_dt(y).
   virtual double max_stable_dt_nonstiff(std::span<const double> y) const { return max_stable_dt(y); }
+  /// The time until the nearest open separable interface closes if its two faces keep their
+  /// velocities (gap / approach speed), s; infinity when none is open and approaching (the
+  /// default). Adaptive integrators cap their steps with it (adaptive_step_cap,
+  /// core/integrator.hpp): bodies in free flight have a zero right-hand side away from their
+  /// faces, so the error estimate is zero too, and an uncapped step grew to microseconds and
+  /// carried a flyer through its target (contact is decided at step boundaries).
+  virtual double time_to_contact(std::span<const double> y) const {
+    (void)y;
+    return std::numeric_limits<double>::infinity();
+  }
   /// Typical magnitude of each state component, for the absolute tolerances of adaptive and
   /// implicit integrators (atol_i = atol * scale_i; the state mixes m, m/s, Pa, kg/m^3).
   /// Default: per field, the largest |y0| of that field, and 0 ("unknown") where the field

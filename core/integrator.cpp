@@ -27,6 +27,19 @@ void FixedStepIntegrator::eval(double t, std::span<const double> y, std::span<do
   ++stats_.rhs_evals;
 }
 
+double AdaptiveStepCap::next(const Discretisation& d, std::span<const double> y) {
+  const double t_contact = d.time_to_contact(y);  // s
+  if (t_contact < std::numeric_limits<double>::infinity()) {
+    closing_ = true;
+    return std::max(t_contact, d.max_stable_dt_nonstiff(y));
+  }
+  if (closing_) {
+    closing_ = false;
+    return d.max_stable_dt_nonstiff(y);
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 double next_fixed_step(double cfl, double dt_stable, double t, double t_target, long step) {
   double dt = cfl * dt_stable;  // Courant-number step rule
   if (!std::isfinite(dt) || dt <= 0) {

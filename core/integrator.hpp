@@ -129,6 +129,23 @@ std::vector<double> absolute_tolerances(Discretisation& d, double t0, std::span<
 /// NumericalError (naming t and the step) when dt is not finite/positive or collapses.
 double next_fixed_step(double cfl, double dt_stable, double t, double t_target, long step);
 
+/// The largest step an adaptive integrator may take next, s (infinity: no limit). While a
+/// separable interface is open and closing (Discretisation::time_to_contact): the time to its
+/// closing, but at least one elastic stable step (max_stable_dt_nonstiff), so that a flyer in
+/// free flight, whose error estimate is zero, lands at the impact within one stable step (as a
+/// fixed-step run does) instead of stepping through it; and the step after such a cap one
+/// stable step, since the error controller's next step still comes from the free flight
+/// (measured: adaptive PETSc RK and ARKODE DIRK took the flyer 1 mm before its target
+/// through it in 4-5 steps, velocity L1 26 m/s instead of 1.4, status 0; capped only to the
+/// closing, SPH's next step made the state non-finite).
+class AdaptiveStepCap {
+ public:
+  double next(const Discretisation& d, std::span<const double> y);
+
+ private:
+  bool closing_ = false;  ///< the last cap came from a closing contact
+};
+
 /// True when t is t_target to a few ulps of the time scale ("already there").
 bool reached(double t, double t_target);
 

@@ -166,6 +166,7 @@ class PetscIntegrator final : public Integrator {
     d_ = &d;
     t_ = t_prev_ = target_ = t0;
     stats_ = {};
+    step_cap_ = {};
     pending_ = nullptr;
     const auto n = static_cast<PetscInt>(y0.size());
     y_.assign(y0.begin(), y0.end());
@@ -476,6 +477,17 @@ class PetscIntegrator final : public Integrator {
         const double stable = s.props_.is_explicit ? s.d_->max_stable_dt(s.y_prev_)
                                                    : s.d_->max_stable_dt_nonstiff(s.y_prev_);
         TSSetTimeStep(ts, next_fixed_step(s.cfl_, stable, t, s.target_, s.stats_.steps));
+      } else {
+        // A contact that closes caps this step and the ones TSAdapt chooses after it
+        // (AdaptiveStepCap; PETSC_MAX_REAL, TSAdapt's default: no limit).
+        const double cap = s.step_cap_.next(*s.d_, s.y_prev_);
+        TSAdapt adapt = nullptr;
+        PetscReal hmin = 0, hmax = 0, h = 0;
+        TSGetAdapt(ts, &adapt);
+        TSAdaptGetStepLimits(adapt, &hmin, &hmax);
+        TSAdaptSetStepLimits(adapt, hmin, std::isfinite(cap) ? cap : PETSC_MAX_REAL);
+        TSGetTimeStep(ts, &h);
+        if (h > cap) TSSetTimeStep(ts, cap);
       }
       s.read_counters(s.snes0_, s.ksp0_, s.rej0_);
       return 0;
@@ -526,6 +538,7 @@ class PetscIntegrator final : public Integrator {
 
   std::string options_, where_;
   double cfl_;
+  AdaptiveStepCap step_cap_;  ///< adaptive steps: the contact cap (core/integrator.hpp)
   SolverOptions opt_;
   IntegratorProperties props_;
   std::string type_;

@@ -37,6 +37,7 @@ void SundialsIntegrator::init(Discretisation& d, double t0, std::span<const doub
   d_ = &d;
   t_ = t_prev_ = t_target_ = t_solver_ = t0;
   stats_ = {};
+  step_cap_ = {};
   pending_ = nullptr;
   if (!ctx_) {
     SUNContext c = nullptr;
@@ -100,8 +101,12 @@ void SundialsIntegrator::advance_to(double t_target, StepObserver* observer) {
       set_fixed_step(next_fixed_step(cfl_, stable, t_solver_, t_target, stats_.steps), y);
     } else {
       // Adaptive steps choose their own h: the stop time keeps them from stepping past
-      // t_target and interpolating an unlimited state (DESIGN.md, Facts).
-      check(set_stop_time(t_target), "SetStopTime");
+      // t_target and interpolating an unlimited state (DESIGN.md, Facts), and from stepping
+      // over a contact that closes (AdaptiveStepCap). A stop time, not SetMaxStep: ARKODE
+      // applies a new maximum step only to the step after the next, a stop time at once.
+      const double cap = step_cap_.next(*d_, sundials::const_view(y_.get()));
+      const double t_stop = t_ + cap < t_target && !reached(t_ + cap, t_target) ? t_ + cap : t_target;
+      check(set_stop_time(t_stop), "SetStopTime");
     }
     // Fixed steps: the current state becomes V^n of the step (y_prev_) and the other vector
     // the solver's output; ARKODE writes only its own vectors and yout during a step, so

@@ -100,6 +100,7 @@ class SundialsIntegrator : public Integrator {
   Discretisation* d_ = nullptr;
   double cfl_;
   SolverOptions opt_;
+  AdaptiveStepCap step_cap_;  ///< adaptive steps: the contact cap (core/integrator.hpp)
   sundials::Context ctx_;
   sundials::Vector y_;       ///< the state (output of evolve); swapped with y_prev_ per step
   sundials::Vector abstol_;  ///< atol * tolerance_scales

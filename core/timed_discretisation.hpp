@@ -74,6 +74,9 @@ class TimedDiscretisation final : public Discretisation {
     const Timer timer(times_.stable_step);
     return d_.max_stable_dt_nonstiff(y);
   }
+  double time_to_contact(std::span<const double> y) const override {
+    return d_.time_to_contact(y);
+  }
   void tolerance_scales(std::span<const double> y0, std::span<double> scales) const override {
     d_.tolerance_scales(y0, scales);
   }

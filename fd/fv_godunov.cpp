@@ -346,6 +346,18 @@ double GodunovFv::gap(std::size_t k, std::span<const double> y) const {
 
 // ---- faces --------------------------------------------------------------------------------
 
+double GodunovFv::time_to_contact(std::span<const double> y) const {
+  // The face velocities of a free face in flight are its cell's (no stress): the cells'.
+  const std::size_t nn = grid_.nodes();
+  double t = std::numeric_limits<double>::infinity();
+  for (const Contact& c : contacts_) {
+    const double g = y[c.node_r] - y[c.node_l];                   // m
+    const double approach = y[nn + c.cell_l] - y[nn + c.cell_r];  // m/s
+    if (g > 0 && approach > 0) t = std::min(t, g / approach);     // s
+  }
+  return t;
+}
+
 bool GodunovFv::contact_rule(std::size_t k, std::span<const double> x, const double* v,
                              const double* s) const {
   // Closed iff touching (gap <= 0) and the contact solution is compressive (header).

@@ -162,6 +162,8 @@ class GodunovFv final : public Discretisation {
   void initial_state(std::span<double> y) const override;
   void rhs(double t, std::span<const double> y, std::span<double> dydt) override;
   double max_stable_dt(std::span<const double> y) const override;
+  /// Over the contacts apart (face gap > 0) whose face cells approach: gap / (v_l - v_r).
+  double time_to_contact(std::span<const double> y) const override;
   /// Physical scales for the absolute tolerances (fill_tolerance_scales, fd/staggered_grid.hpp).
   void tolerance_scales(std::span<const double> y0, std::span<double> scales) const override;
   void post_step(double t_new, double dt, std::span<const double> y_old,

@@ -535,6 +535,18 @@ void StaggeredFd::fct_chains(std::size_t a, std::size_t b, double eps,
                         fct_->work);
 }
 
+double StaggeredFd::time_to_contact(std::span<const double> y) const {
+  const std::size_t nn = grid_.nodes();
+  double t = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < contact_.size(); ++k) {
+    const ContactPair& p = contact_.pair(k);
+    const double g = y[p.right_node] - y[p.left_node];              // m
+    const double approach = y[nn + p.left_node] - y[nn + p.right_node];  // m/s
+    if (g > 0 && approach > 0) t = std::min(t, g / approach);       // s
+  }
+  return t;
+}
+
 double StaggeredFd::effective_stress(std::span<const double> y, std::size_t j) const {
   const std::size_t nn = grid_.nodes();
   const double s = y[2 * nn + j];

@@ -90,6 +90,8 @@ class StaggeredFd final : public Discretisation {
   double max_stable_dt_nonstiff(std::span<const double>) const override {
     return grid_.courant_one_dt();
   }
+  /// Over the contact pairs apart (g > 0) whose end nodes approach (v_L > v_R): g / (v_L - v_R).
+  double time_to_contact(std::span<const double> y) const override;
   /// Physical scales for the absolute tolerances (fill_tolerance_scales, fd/staggered_grid.hpp).
   void tolerance_scales(std::span<const double> y0, std::span<double> scales) const override;
   void post_step(double t_new, double dt, std::span<const double> y_old,

@@ -1431,6 +1431,19 @@ void SphDiscretisation::tolerance_scales(std::span<const double>, std::span<doub
   }
 }
 
+double SphDiscretisation::time_to_contact(std::span<const double> y) const {
+  const std::size_t n = n_;
+  const auto x = y.subspan(0, n), v = y.subspan(n, n), rho = y.subspan(3 * n, n);
+  double t = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < contact_.interfaces().size(); ++k) {
+    if (contact_.closed(k)) continue;
+    const double g = Contact::gap(p_, k, x, rho);                                    // m
+    const double approach = v[p_.bodies[k].last()] - v[p_.bodies[k + 1].first];      // m/s
+    if (g > 0 && approach > 0) t = std::min(t, g / approach);                        // s
+  }
+  return t;
+}
+
 double SphDiscretisation::max_stable_dt(std::span<const double> y) const {
   (void)y;
   double dt = dt_wave_;

@@ -107,6 +107,8 @@ class SphDiscretisation final : public Discretisation {
   void rhs_term(double t, std::span<const double> y, std::span<double> dydt, Term term) override;
   /// The elastic (Courant) limit min_b dx_b / c_b, without the viscous one.
   double max_stable_dt_nonstiff(std::span<const double>) const override { return dt_wave_; }
+  /// Over the open interfaces whose face particles approach: gap / (v_last - v_first).
+  double time_to_contact(std::span<const double> y) const override;
   /// Physical scales: positions dx_min, velocities the scene's velocity scale v, stresses
   /// rho0 c v (acoustic), densities rho0 v / c (acoustic: drho = rho0 dv / c).
   void tolerance_scales(std::span<const double> y0, std::span<double> scales) const override;

@@ -112,3 +112,45 @@ TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteWithFctThroughThe
   }
   EXPECT_GE(implicit, 10);
 }
+
+TEST(AdaptiveSteps, LandOnAnImpactAfterFreeFlightInsteadOfSteppingThroughIt) {
+  // A flyer 1 mm in front of its target at 40 m/s meets it at 25 us. In free flight the
+  // right-hand side is zero away from the faces, so the error estimate is zero and an adaptive
+  // step grows without bound: adaptive PETSc RK and ARKODE's DIRK tables took the flyer
+  // through the target in 4-5 steps (velocity L1 26 m/s at 28 us against 1.4 at fixed steps,
+  // status 0; an outside sweep, 2026-12-18). core/integrator.hpp, AdaptiveStepCap: steps end at
+  // the contact's closing (within one stable step) and the next is one stable step.
+  register_everything();
+  const std::string scene = R"(scene: gap
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+bodies:
+  - {name: flyer,  material: steel, from: -0.011, to: -0.001, velocity: 40}
+  - {name: target, material: steel, from: 0.0,    to: 0.02}
+interfaces: separable
+end_time: 28e-6
+method: {spacing: 5e-4, integrator: {name: leapfrog, cfl: 0.5}}
+)";
+  const auto l1 = [&](const std::vector<std::string>& sets) {
+    Simulation sim = build_simulation(read_scene(load_scene_string(scene, "gap.yaml", sets)));
+    RunResult r = run_simulation(sim, RunOptions{"", true});
+    EXPECT_EQ(r.status, "completed") << sets.back() << ": " << r.message;
+    return r.errors.empty() ? INFINITY : r.errors[0].L1;  // velocity at 28 us, m/s
+  };
+  for (const std::string d : {"fd", "sph", "fv"}) {
+    std::vector<std::string> base = {"method.discretisation=" + d};
+    if (d == "fv") base.push_back("method.fv.time=semi_discrete");
+    std::vector<std::string> fixed = base;
+    fixed.push_back("method.integrator.name=" + std::string(d == "fv" ? "ssprk3" : "leapfrog"));
+    const double reference = l1(fixed);
+    EXPECT_LT(reference, 6.0) << d;  // m/s, of the 20 m/s pulse; the missed impact read 26
+    for (const std::string integ :
+         {"{name: petsc, options: '-ts_type rk -ts_rk_type 5dp', adaptive: true}",
+          "{name: ARKODE_KVAERNO_4_2_3, adaptive: true}",
+          "{name: ARKODE_DORMAND_PRINCE_7_4_5, adaptive: true}"}) {
+      std::vector<std::string> sets = base;
+      sets.push_back("method.integrator=" + integ);
+      EXPECT_LT(l1(sets), 1.5 * reference) << d << " " << integ;
+    }
+  }
+}
