@@ -149,6 +149,21 @@ GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
           format_number(lambda), lw ? "sqrt(1 - 2 eta1)" : "1 - 2 eta1", bound));
     }
   }
+  if (fct_ && fct_->limiter != lim::FctLimiter::zalesak && limiter_ == lim::TvdLimiter::superbee) {
+    // Superbee (phi up to 2, the most compressive TVD limiter) under the post-step filter,
+    // whose eta1 = eta2 adds no net diffusion: no bound of the grid-scale mode above covers
+    // it, and measured it is unstable over long runs at every Courant number (a 10 mm copper
+    // bar on a fixed end, 160 us = 76 transits: boris_book status 3 at cfl 0.1-0.4 one-step
+    // and 0.2-0.5 semi-discrete; widened +12 % energy and 46 % overshoot at 0.2 semi-discrete,
+    // status 3 at 0.5; the flyer fails after 23 transits; an outside sweep, 2026-12-18), where
+    // minmod, van_leer, mc and lax_wendroff lose 5-14 % of the energy and stay bounded, and
+    // Zalesak's limiter with superbee is clean.
+    method.context()->warnings.push_back(fmt::format(
+        "{}: the TVD limiter superbee under the post-step FCT filter ({}) grows over long runs "
+        "at every Courant number measured (status 3 after 20-80 transits, or energy gain): "
+        "use mc, van_leer, minmod or lax_wendroff, or method.fct.limiter zalesak",
+        p.key_path("limiter"), lim::fct_limiter_name(fct_->limiter)));
+  }
   for (const Body& b : scene.bodies) body_velocity_.push_back(b.velocity);
   velocity_scale_ = scene.velocity_scale();
 

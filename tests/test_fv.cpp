@@ -918,6 +918,51 @@ method:
   }
 }
 
+TEST(FvParams, SuperbeeUnderThePostStepFilterWarnsAndGrows) {
+  // fd/fv_godunov.cpp: superbee under the post-step filter (boris_book, widened) grows over long
+  // runs at every Courant number (an outside sweep, 2026-12-18); other TVD limiters and
+  // Zalesak's FCT do not, and get no such warning. A copper bar on a fixed end, 76 transits.
+  const std::string bar = R"(scene: bar
+materials:
+  copper: {model: linear_elastic, density: 8960, bulk_modulus: 140e9, shear_modulus: 48e9}
+bodies:
+  - {name: b, material: copper, from: 0.0, to: 0.01, velocity: -10}
+boundaries: {left: fixed, right: free}
+end_time: 160e-6
+method:
+  discretisation: fv
+  spacing: 5e-5
+  integrator: {name: forward_euler, cfl: 0.4}
+  stabilisation: fct
+  fv: {limiter: superbee}
+  fct: {limiter: boris_book}
+)";
+  const auto warns = [&](const std::vector<std::string>& sets) {
+    FvRun r(sets, bar);
+    for (const std::string& w : r.file.warnings()) {
+      if (w.find("superbee under the post-step FCT filter") != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(warns({}));
+  EXPECT_TRUE(warns({"method.fct.limiter=widened"}));
+  EXPECT_TRUE(warns({"method.fv.time=semi_discrete", "method.integrator.name=ssprk3"}));
+  EXPECT_FALSE(warns({"method.fct.limiter=zalesak"}));
+  EXPECT_FALSE(warns({"method.fv.limiter=mc"}));
+  EXPECT_FALSE(warns({"method.stabilisation=none"}));
+  // What it warns about: superbee's energy grows past the run loop's limit, mc's decays.
+  const auto run = [&](const std::string& limiter) {
+    Simulation sim = build_simulation(read_scene(
+        load_scene_string(bar, "bar.yaml", {"method.fv.limiter=" + limiter})));
+    return run_simulation(sim, RunOptions{"", true});
+  };
+  const RunResult superbee = run("superbee");
+  EXPECT_EQ(superbee.exit_status, kExitNumerical) << superbee.status;
+  const RunResult mc = run("mc");
+  EXPECT_EQ(mc.status, "completed") << mc.message;
+  EXPECT_LT(mc.summary["conservation"]["energy_relative_change"].get<double>(), 0.0);
+}
+
 TEST(FvParams, PostStepFctFilterWarnsAboveItsGridScaleBound) {
   // One-step update + the filter's diffusion eta1 = 1/8 (fd/fv_godunov.cpp): stable only for
   // cfl <= sqrt(1 - 2 eta1) = 0.866 with the Lax-Wendroff correction (the default under FCT)
