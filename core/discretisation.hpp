@@ -139,7 +139,7 @@ class Discretisation {
   virtual double max_stable_dt_nonstiff(std::span<const double> y) const { return max_stable_dt(y); }
   /// The time until the nearest open separable interface closes if its two faces keep their
   /// velocities (gap / approach speed), s; infinity when none is open and approaching (the
-  /// default). Adaptive integrators cap their steps with it (adaptive_step_cap,
+  /// default). Adaptive integrators cap their steps with it (AdaptiveStepCap,
   /// core/integrator.hpp): bodies in free flight have a zero right-hand side away from their
   /// faces, so the error estimate is zero too, and an uncapped step grew to microseconds and
   /// carried a flyer through its target (contact is decided at step boundaries).

@@ -105,7 +105,8 @@ void SundialsIntegrator::advance_to(double t_target, StepObserver* observer) {
       // over a contact that closes (AdaptiveStepCap). A stop time, not SetMaxStep: ARKODE
       // applies a new maximum step only to the step after the next, a stop time at once.
       const double cap = step_cap_.next(*d_, sundials::const_view(y_.get()));
-      const double t_stop = t_ + cap < t_target && !reached(t_ + cap, t_target) ? t_ + cap : t_target;
+      const double t_cap = t_ + cap;  // s; infinite without a closing contact
+      const double t_stop = t_cap < t_target && !reached(t_cap, t_target) ? t_cap : t_target;
       check(set_stop_time(t_stop), "SetStopTime");
     }
     // Fixed steps: the current state becomes V^n of the step (y_prev_) and the other vector
