@@ -343,8 +343,10 @@ TEST(FctTied, WindowedIsBitwiseTheGatheredChainForEveryConfiguration) {
   FctTiedWorkspace tw;
   std::vector<double> a(10, 0.0), b(10, 0.0);
   const std::vector<std::size_t> adjacent = {3, 4}, outside = {9};
-  EXPECT_THROW(fct_correct_tied(a, b, {}, adjacent, 0.4, FctOptions{}, w, tw), std::invalid_argument);
-  EXPECT_THROW(fct_correct_tied(a, b, {}, outside, 0.4, FctOptions{}, w, tw), std::invalid_argument);
+  EXPECT_THROW(fct_correct_tied(a, b, {}, adjacent, 0.4, FctOptions{}, w, tw),
+               std::invalid_argument);
+  EXPECT_THROW(fct_correct_tied(a, b, {}, outside, 0.4, FctOptions{}, w, tw),
+               std::invalid_argument);
 }
 
 TEST(FctStreaming, BitwiseTheReferenceFormWithNonFiniteValues) {
