@@ -513,6 +513,13 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
     c.label = cp.require<std::string>("label", "case name");
     if (c.label.empty() || c.label.find_first_of("/ ,") != std::string::npos)
       cp.fail("label", "expected a plain name (no '/', ' ' or ',')");
+    for (std::size_t j = 0; j < cases.size(); ++j) {
+      // The tables and plots are per case label: a second case of one label had crashed the
+      // study (an outside sweep, 2026-12-18).
+      if (cases[j].label == c.label)
+        cp.fail("label", fmt::format("'{}' is also the label of case {}: each case needs its own",
+                                     c.label, j));
+    }
     c.title = cp.get<std::string>("title", "", "what the case is");
     c.skip = cp.get<std::string>("skip", "", "when given: the case is listed with this note, not run");
     c.scene = base / cp.require<std::string>("scene", "scene file, relative to the study");

@@ -100,6 +100,16 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
     s.label = r.require<std::string>("label", "folder name of the run");
     if (s.label.empty() || s.label.find('/') != std::string::npos)
       r.fail("label", "expected a plain folder name");
+    // Each run writes its folder out/LABEL, beside the study's table.csv and table.md: two runs
+    // of one label overwrote one another, and a run named after a table made it a folder.
+    for (std::size_t j = 0; j < specs.size(); ++j) {
+      if (specs[j].label == s.label)
+        r.fail("label", fmt::format("'{}' is also the label of run {}: each run's folder needs "
+                                    "its own name", s.label, j));
+    }
+    if (s.label == "table.csv" || s.label == "table.md" || s.label == "." || s.label == "..")
+      r.fail("label", fmt::format("'{}' is a name the study writes itself (table.csv, table.md) "
+                                  "or no folder name", s.label));
     s.title = r.get<std::string>("title", s.label, "legend text");
     s.sets = read_set_list(r, "set");
     specs.push_back(s);

@@ -182,6 +182,13 @@ std::vector<AxisItem> parse_axis(const Params& p, const std::string& key, const 
     }
     if (a.label.find('/') != std::string::npos && axis != Axis::stabilisation)
       p.fail(key, fmt::format("item {}: label '{}' may not contain '/'", i, a.label));
+    for (std::size_t j = 0; j < items.size(); ++j) {
+      // Two items of one label would give two methods of one name: rows, curves and folders
+      // of one overwriting the other's.
+      if (items[j].label == a.label)
+        p.fail(key, fmt::format("item {}: label '{}' is also item {}'s; each needs its own", i,
+                                a.label, j));
+    }
     items.push_back(a);
   }
   return items;

@@ -48,6 +48,13 @@ std::vector<SceneSpec> read_scenes(Params& root, const fs::path& base) {
       const std::string f = s.require<std::string>("file", "scene file, relative to the study");
       sp.file = base / f;
       sp.label = s.get<std::string>("label", fs::path(f).stem().string(), "scene label");
+      for (std::size_t j = 0; j < scenes.size(); ++j) {
+        // Rows, reports and plot files are per scene label (work_precision_LABEL.png).
+        if (scenes[j].label == sp.label)
+          s.fail("label", fmt::format("'{}' is also the label of scene {} (a file's label is its "
+                                      "name without .yaml): each scene needs its own",
+                                      sp.label, j));
+      }
       sp.sets = read_set_list(s, "set");
       scenes.push_back(sp);
     }

@@ -79,3 +79,42 @@ TEST(Study, UnreadableOrEmptyStudyFileIsNamedAStudy) {
   EXPECT_EQ(empty.find("scene"), std::string::npos) << empty;
   fs::remove_all(dir);
 }
+
+// Labels name folders, table rows and plot files: a repeated label (or a run named after the
+// study's own table) is bad input, status 2 naming the key, before any run. Before, a runs
+// study's second run overwrote the first's folder, a stability study with a repeated case
+// label crashed (SIGSEGV), and a run named table.csv ended with a raw filesystem error.
+TEST(Study, RepeatedLabelsAreStatus2NamingTheKey) {
+  const fs::path dir = fs::temp_directory_path() / ("fctlab_study_labels_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string scene = std::string(FCTLAB_SOURCE_DIR) + "/studies/scenes/flyer_impact.yaml";
+  const auto message = [&](const std::string& text) {
+    std::ofstream(dir / "s.yaml") << text;
+    const fs::path err = dir / "stderr.txt";
+    EXPECT_EQ(run("study '" + (dir / "s.yaml").string() + "' --out '" + (dir / "out").string() +
+                  "' --quiet 2>'" + err.string() + "'"),
+              2)
+        << text;
+    std::ifstream in(err);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  std::string m = message("study: x\nscene: " + scene +
+                          "\nruns:\n  - {label: a, set: [method.discretisation=fd]}\n"
+                          "  - {label: a, set: [method.discretisation=sph]}\n");
+  EXPECT_NE(m.find("s.yaml:5: runs.1.label: 'a' is also the label of run 0"), std::string::npos) << m;
+  m = message("study: x\nscene: " + scene + "\nruns: [{label: table.csv}]\n");
+  EXPECT_NE(m.find("runs.0.label: 'table.csv' is a name the study writes itself"), std::string::npos) << m;
+  m = message("study: x\nkind: stability\ngrid: {discretisations: [fd], integrators: [leapfrog]}\n"
+              "cases:\n  - {label: c, scene: " + scene + ", mode: fixed, cfls: [0.5], sweep: "
+              "{key: bodies.0.velocity, values: [5, 50]}}\n  - {label: c, scene: " + scene +
+              ", mode: fixed, cfls: [0.5]}\n");
+  EXPECT_NE(m.find("cases.1.label: 'c' is also the label of case 0"), std::string::npos) << m;
+  m = message("study: x\nkind: work_precision\nscenes:\n  - {file: " + scene + ", label: s}\n"
+              "  - {file: " + scene + ", label: s}\n");
+  EXPECT_NE(m.find("scenes.1.label: 's' is also the label of scene 0"), std::string::npos) << m;
+  m = message("study: x\nkind: stability\ngrid: {discretisations: [fd, fd], integrators: [leapfrog]}\n"
+              "cases:\n  - {label: c, scene: " + scene + ", mode: fixed, cfls: [0.5]}\n");
+  EXPECT_NE(m.find("label 'fd' is also item 0's"), std::string::npos) << m;
+  EXPECT_FALSE(fs::exists(dir / "out" / "c")) << "no run before the check";
+  fs::remove_all(dir);
+}
