@@ -22,8 +22,13 @@ namespace fctlab {
 
 namespace {
 
-std::atomic<bool> g_interrupt{false};
-extern "C" void on_signal(int) { g_interrupt.store(true); }
+std::atomic<bool> g_interrupt{false};  ///< ends the run in progress (a signal, a watchdog)
+std::atomic<bool> g_signalled{false};  ///< a signal arrived (InterruptScope)
+int g_scope_depth = 0;                 ///< InterruptScopes alive (one thread: the run's)
+extern "C" void on_signal(int) {
+  g_signalled.store(true);
+  g_interrupt.store(true);
+}
 
 struct Interrupted {};
 
@@ -314,6 +319,29 @@ std::string exact_breakpoints(const ExactSolution& exact, const Scene& s, Field 
 
 void request_interrupt() { g_interrupt.store(true); }
 
+bool interrupt_signalled() { return g_signalled.load(); }
+
+InterruptScope::InterruptScope() {
+  // A signal the caller has set to be ignored stays ignored (nohup ignores SIGHUP, a shell's
+  // background job SIGINT), as POSIX programs do.
+  const auto catch_unless_ignored = [](int sig) {
+    auto old = std::signal(sig, on_signal);
+    if (old == SIG_IGN) std::signal(sig, SIG_IGN);
+    return old;
+  };
+  old_int_ = catch_unless_ignored(SIGINT);
+  old_term_ = std::signal(SIGTERM, on_signal);
+  old_hup_ = catch_unless_ignored(SIGHUP);
+  ++g_scope_depth;
+}
+
+InterruptScope::~InterruptScope() {
+  std::signal(SIGINT, old_int_);
+  std::signal(SIGTERM, old_term_);
+  std::signal(SIGHUP, old_hup_);
+  if (--g_scope_depth == 0) g_signalled.store(false);  // the outermost scope has dealt with it
+}
+
 std::vector<std::string> Simulation::components() const {
   std::vector<std::string> c = discretisation->components();
   const auto p = integrator->properties();
@@ -442,18 +470,11 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
           : "an implicit method is stable at large steps but not necessarily accurate there"));
   ProfileTable table;
   std::string exact_text = "time,field,X,value\n";
-  g_interrupt.store(false);
   // SIGINT, SIGTERM and SIGHUP (the terminal closed) end the run after the current step, its
-  // finished files kept. A signal the caller has set to be ignored stays ignored (nohup
-  // ignores SIGHUP, a shell's background job SIGINT), as POSIX programs do.
-  const auto catch_unless_ignored = [](int sig) {
-    auto old = std::signal(sig, on_signal);
-    if (old == SIG_IGN) std::signal(sig, SIG_IGN);
-    return old;
-  };
-  auto old_int = catch_unless_ignored(SIGINT);
-  auto old_term = std::signal(SIGTERM, on_signal);
-  auto old_hup = catch_unless_ignored(SIGHUP);
+  // finished files kept. A watchdog's request of an earlier run is forgotten, a signal that
+  // arrived before this run (a study's, between its runs: InterruptScope) is not.
+  g_interrupt.store(g_signalled.load());
+  const InterruptScope signals;
 
   std::vector<double> stops = s.output_times;
   if (stops.back() < s.end_time) stops.push_back(s.end_time);
@@ -526,9 +547,6 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   }
   write_outputs();  // a failed or interrupted run's outputs not yet written
   observer.end_line();
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
-  std::signal(SIGHUP, old_hup);
 
   r.wall_seconds = solve;
   r.stats = integ.stats();

@@ -84,6 +84,29 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options);
 /// The flag the SIGINT/SIGTERM handler sets while a run is in progress.
 void request_interrupt();
 
+/// While one is alive, SIGINT, SIGTERM and SIGHUP (unless ignored) are caught: the run in
+/// progress ends "interrupted" after its step, and so does every later run_simulation at its
+/// first step. run_simulation holds one; a study holds one for its whole length, so that a
+/// signal between its runs, during its checks or its plot script neither kills it without its
+/// tables nor is lost (an outside sweep, 2026-12-18: of 12 signals to a study, 8 had killed it
+/// and 3 been lost).
+class InterruptScope {
+ public:
+  InterruptScope();
+  ~InterruptScope();
+  InterruptScope(const InterruptScope&) = delete;
+  InterruptScope& operator=(const InterruptScope&) = delete;
+
+ private:
+  void (*old_int_)(int) = nullptr;
+  void (*old_term_)(int) = nullptr;
+  void (*old_hup_)(int) = nullptr;
+};
+
+/// Whether a signal arrived while the outermost InterruptScope alive now was (it forgets it
+/// when it ends).
+bool interrupt_signalled();
+
 /// Whether every value of y is finite (std::isfinite of each), the run loop's per-step test
 /// of the state: simd::all_finite (core/simd.cpp).
 bool all_finite(std::span<const double> y);

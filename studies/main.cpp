@@ -71,6 +71,10 @@ int plot_profiles(const std::string& out, bool quiet) {
 
 int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std::string out,
             bool quiet, double progress_every, bool plot, bool timers) {
+  // Signals are caught from the start (core/run.hpp): one during the set-up (a large scene's
+  // takes seconds) ends the run "interrupted" at its first step, with its summary, where the
+  // default action had ended the process with no message (an outside sweep, 2026-12-18).
+  const InterruptScope signals;
   Simulation sim = build_simulation(read_scene_file(scene, sets));
   // Warnings go to stdout (and summary.json "warnings"), so that a run that fails leaves one
   // message on stderr, its failure (CONTRACT.md), and a batch log of stdout keeps them.

@@ -59,7 +59,24 @@ std::string study_table_markdown(const std::vector<StudyRow>& rows) {
   return t;
 }
 
+namespace {
+int run_study_kind(const std::string& file, const StudyOptions& options);
+}  // namespace
+
 int run_study(const std::string& file, const StudyOptions& options) {
+  // Signals are caught for the whole study (core/run.hpp): a run in progress ends
+  // "interrupted", the study writes the tables of the runs so far and exits 1.
+  const InterruptScope signals;
+  const int status = run_study_kind(file, options);
+  if (status == 0 && interrupt_signalled()) {  // after the last run: tables written, plots too
+    std::fprintf(stderr, "fctlab: study interrupted after its runs; the tables are complete\n");
+    return kExitOther;
+  }
+  return status;
+}
+
+namespace {
+int run_study_kind(const std::string& file, const StudyOptions& options) {
   Params root = load_scene_file(file, options.study_sets, YamlDocument::study);
   const std::string kind = root.get_choice("kind", "runs", {"runs", "work_precision", "stability"},
                                            "study kind: runs (labelled runs), work_precision, "
@@ -68,6 +85,7 @@ int run_study(const std::string& file, const StudyOptions& options) {
   if (kind == "stability") return run_stability_study(root, file, options);
   return run_runs_study(root, file, options);
 }
+}  // namespace
 
 int run_study_file(const std::string& file, std::string out_dir,
                    const std::vector<std::string>& extra_sets, bool quiet) {

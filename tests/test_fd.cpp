@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -1174,4 +1175,28 @@ TEST(RunLoop, StepSizeCollapseEndsTheRun) {
   EXPECT_EQ(r.exit_status, 3);
   EXPECT_NE(r.message.find("step size collapse"), std::string::npos) << r.message;
   EXPECT_LE(r.stats.steps, 3 * 4096);  // caught at the end of its second window
+}
+
+TEST(RunLoop, ASignalBetweenRunsOfAStudyEndsTheNextRunAtItsFirstStep) {
+  // core/run.hpp, InterruptScope: a study catches signals for its whole length, so one that
+  // arrives between its runs is neither fatal (the default action had killed the study without
+  // its tables) nor lost (each run had cleared the flag as it began): the next run ends
+  // "interrupted" at its first step. A watchdog's request (request_interrupt) ends only the run
+  // in progress, and when the outermost scope ends the signal is forgotten.
+  {
+    const InterruptScope study;
+    EXPECT_FALSE(interrupt_signalled());
+    std::raise(SIGTERM);  // synchronous: the handler has run when raise returns
+    EXPECT_TRUE(interrupt_signalled());
+    const RunResult r = run_scene({});
+    EXPECT_EQ(r.status, "interrupted") << r.message;
+    EXPECT_EQ(r.exit_status, kExitOther);
+    EXPECT_EQ(r.stats.steps, 1);
+    EXPECT_EQ(run_scene({}).status, "interrupted");  // and every later run of the study
+    EXPECT_TRUE(interrupt_signalled());
+  }
+  EXPECT_FALSE(interrupt_signalled());
+  request_interrupt();  // a watchdog's, left over from a run that has ended
+  const RunResult r = run_scene({"end_time=2e-6", "output.times=[2e-6]"});
+  EXPECT_EQ(r.status, "completed") << r.message;
 }
