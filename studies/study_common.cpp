@@ -234,6 +234,13 @@ std::vector<MethodVariant> read_method_grid(Params& block,
                         ? parse_axis(block, "discretisations." + d.label + ".integrators",
                                      *d.integrators, Axis::integrator)
                         : integs;
+    // An empty axis (`integrators: []`) gives the discretisation no method, silently.
+    if (ds.empty() || di.empty()) {
+      const char* axis = ds.empty() ? "stabilisations" : "integrators";
+      block.fail(d.stabilisations || d.integrators ? "discretisations" : axis,
+                 fmt::format("discretisation '{}' gets no method: its {} list is empty",
+                             d.label, ds.empty() ? "stabilisations" : "integrators"));
+    }
     for (const auto& s : ds) {
       for (const auto& i : di) {
         MethodVariant m;

@@ -362,6 +362,7 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
       root.has("error_time")
           ? root.get_number("error_time", 0, 0, 1e300, "output time of the errors (default: the last)")
           : kNaN;
+  const std::string error_time_where = root.has("error_time") ? root.where("error_time") : "";
   Timing timing;
   {
     Params t = root.child("timing", "repeats: min_repeats, max_repeats, min_seconds");
@@ -396,13 +397,23 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
   // the coarsest spacing (applicable or not, with the reason).
   for (const auto& sc : scenes) {
     for (double h : spacings) {
+      double end_time = 0;  // s
       try {
-        read_scene_file(sc.file.string(),
-                        join_sets({common, sc.sets, {"method.spacing=" + format_number(h)},
-                                   options.extra_sets}));
+        end_time = read_scene_file(sc.file.string(),
+                                   join_sets({common, sc.sets, {"method.spacing=" + format_number(h)},
+                                              options.extra_sets}))
+                       .scene.end_time;
       } catch (const InputError& e) {
         throw InputError(fmt::format("{}: scene '{}' at spacing {}: {}", file, sc.label,
                                      format_number(h), e.what()));
+      }
+      // Errors after the end would be of no run: every row empty and the report saying "no
+      // completed runs" of runs that all completed (an outside sweep, 2026-12-18).
+      if (error_time > end_time * (1 + 1e-12)) {
+        throw InputError(fmt::format("{}: {} s is after the end_time {} s of scene '{}': no run "
+                                     "has errors then",
+                                     error_time_where, format_number(error_time),
+                                     format_number(end_time), sc.label));
       }
     }
   }

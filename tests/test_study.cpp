@@ -81,7 +81,8 @@ TEST(Study, UnreadableOrEmptyStudyFileIsNamedAStudy) {
 }
 
 // Labels name folders, table rows and plot files: a repeated label (or a run named after the
-// study's own table) is bad input, status 2 naming the key, before any run. Before, a runs
+// study's own table) is bad input, status 2 naming the key, before any run; so are an empty
+// method axis and an error time after the scene's end. Before, a runs
 // study's second run overwrote the first's folder, a stability study with a repeated case
 // label crashed (SIGSEGV), and a run named table.csv ended with a raw filesystem error.
 TEST(Study, RepeatedLabelsAreStatus2NamingTheKey) {
@@ -115,6 +116,13 @@ TEST(Study, RepeatedLabelsAreStatus2NamingTheKey) {
   m = message("study: x\nkind: stability\ngrid: {discretisations: [fd, fd], integrators: [leapfrog]}\n"
               "cases:\n  - {label: c, scene: " + scene + ", mode: fixed, cfls: [0.5]}\n");
   EXPECT_NE(m.find("label 'fd' is also item 0's"), std::string::npos) << m;
+  // An axis given empty, and errors asked for after the scene's end, were runs with no rows.
+  m = message("study: x\nkind: work_precision\nspacings: [2e-3]\nscene: " + scene +
+              "\ngrid: {discretisations: [fd, sph], integrators: []}\n");
+  EXPECT_NE(m.find("grid.integrators: discretisation 'fd' gets no method"), std::string::npos) << m;
+  m = message("study: x\nkind: work_precision\nspacings: [2e-3]\nscene: " + scene +
+              "\nerror_time: 1\ngrid: {discretisations: [fd]}\n");
+  EXPECT_NE(m.find("s.yaml:5: error_time: 1 s is after the end_time"), std::string::npos) << m;
   EXPECT_FALSE(fs::exists(dir / "out" / "c")) << "no run before the check";
   fs::remove_all(dir);
 }
