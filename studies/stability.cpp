@@ -560,6 +560,7 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
     cases.push_back(c);
   }
   const std::string plot = root.get<std::string>("plot", "", "plot script run as python3 SCRIPT OUT");
+  check_plot_script(root, base, plot);
   root.finish();
   std::string out_dir = options.out_dir.empty() ? "out/" + name : options.out_dir;
   fs::create_directories(out_dir);

@@ -108,6 +108,7 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
   const auto common = read_set_list(root, "set");
   auto runs = root.list("runs", "labelled runs, each {label, title, set}", true);
   const std::string plot = root.get<std::string>("plot", "", "plot script run as python3 SCRIPT OUT");
+  study::check_plot_script(root, base, plot);
   struct RunSpec {
     std::string label, title;
     std::vector<std::string> sets;

@@ -1,5 +1,7 @@
 #include "studies/study_common.hpp"
 
+#include <sys/wait.h>
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -497,6 +499,14 @@ std::string shell_quote(const std::string& word) {
 }
 }  // namespace
 
+void check_plot_script(Params& root, const fs::path& base, const std::string& plot) {
+  // Before the runs, not after them: a missing script had been found only when every run was
+  // done (an outside sweep of study files, 2026-12-18).
+  if (!plot.empty() && !fs::is_regular_file(base / plot))
+    root.fail("plot", fmt::format("no such file: {} (relative to the study file)",
+                                  (base / plot).string()));
+}
+
 int run_plot_script(const fs::path& script, const std::string& out_dir, bool quiet,
                     const char* written) {
   const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
@@ -505,8 +515,13 @@ int run_plot_script(const fs::path& script, const std::string& out_dir, bool qui
   std::fflush(stdout);  // what this process printed comes before the script's lines
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
-    std::fprintf(stderr, "fctlab: error: plot script failed (%s, status %d); %s\n", cmd.c_str(),
-                 rc, written);
+    // std::system returns a wait status: say what it means.
+    const std::string how = rc == -1               ? std::string("could not be started")
+                            : WIFEXITED(rc)        ? fmt::format("exit status {}", WEXITSTATUS(rc))
+                            : WIFSIGNALED(rc)      ? fmt::format("killed by signal {}", WTERMSIG(rc))
+                                                   : fmt::format("wait status {}", rc);
+    std::fprintf(stderr, "fctlab: error: plot script failed (%s: %s); %s\n", cmd.c_str(),
+                 how.c_str(), written);
   }
   return rc;
 }

@@ -145,6 +145,9 @@ class Progress {
 extern const char* const kProfilesPlotScript;
 
 /// Runs `python3 SCRIPT OUT` (/usr/bin/python3 when present); returns its status (0 = ok).
+/// A study's `plot` key: the script base / plot must be a file (Params::fail otherwise).
+void check_plot_script(Params& root, const std::filesystem::path& base, const std::string& plot);
+
 int run_plot_script(const std::filesystem::path& script, const std::string& out_dir, bool quiet,
                     const char* written = "tables are written");
 

@@ -384,6 +384,7 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
       root.get_number("max_overshoot", 0.01, 0, 10, "overshoot limit of the report's clean column");
   const bool write_runs = root.get<bool>("write_runs", false, "write every warm-up run's files");
   const std::string plot = root.get<std::string>("plot", "", "plot script run as python3 SCRIPT OUT");
+  check_plot_script(root, base, plot);
   root.finish();
   std::string out_dir = options.out_dir.empty() ? "out/" + name : options.out_dir;
   fs::create_directories(out_dir);

@@ -82,7 +82,7 @@ TEST(Study, UnreadableOrEmptyStudyFileIsNamedAStudy) {
 
 // Labels name folders, table rows and plot files: a repeated label (or a run named after the
 // study's own table) is bad input, status 2 naming the key, before any run; so are an empty
-// method axis and an error time after the scene's end. Before, a runs
+// method axis, an error time after the scene's end and a plot script that is not there. Before, a runs
 // study's second run overwrote the first's folder, a stability study with a repeated case
 // label crashed (SIGSEGV), and a run named table.csv ended with a raw filesystem error.
 TEST(Study, RepeatedLabelsAreStatus2NamingTheKey) {
@@ -123,6 +123,20 @@ TEST(Study, RepeatedLabelsAreStatus2NamingTheKey) {
   m = message("study: x\nkind: work_precision\nspacings: [2e-3]\nscene: " + scene +
               "\nerror_time: 1\ngrid: {discretisations: [fd]}\n");
   EXPECT_NE(m.find("s.yaml:5: error_time: 1 s is after the end_time"), std::string::npos) << m;
-  EXPECT_FALSE(fs::exists(dir / "out" / "c")) << "no run before the check";
+  // A plot script that is not there is found before the runs, not after them.
+  m = message("study: x\nscene: " + scene + "\nruns: [{label: a}]\nplot: nosuch.py\n");
+  EXPECT_NE(m.find("s.yaml:4: plot: no such file"), std::string::npos) << m;
+  EXPECT_FALSE(fs::exists(dir / "out" / "a")) << "no run before the check";
+  // One that fails is reported by its exit status (the raw wait status read 'status 768').
+  std::ofstream(dir / "fail.py") << "import sys\nsys.exit(3)\n";
+  std::ofstream(dir / "s.yaml") << "study: x\nscene: " << scene
+                                << "\nset: [method.spacing=2e-3, end_time=2e-6, output.times=2e-6]"
+                                   "\nruns: [{label: a}]\nplot: fail.py\n";
+  EXPECT_EQ(run("study '" + (dir / "s.yaml").string() + "' --out '" + (dir / "out").string() +
+                "' --quiet 2>'" + (dir / "err.txt").string() + "'"),
+            1);
+  std::ifstream in(dir / "err.txt");
+  m = std::string(std::istreambuf_iterator<char>(in), {});
+  EXPECT_NE(m.find("exit status 3"), std::string::npos) << m;
   fs::remove_all(dir);
 }
