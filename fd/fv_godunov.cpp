@@ -690,21 +690,13 @@ void GodunovFv::fct_filter(double dt, std::span<const double> y_old, std::span<d
   // interface that a front leaves at once. A PMMA flyer on steel at 10 m/s and Courant 0.1
   // then sent a wave train of 128 % / 153 % stress over- and undershoot into the steel, where
   // the bonded scene, the same high-order step bit for bit, has 0 % / 0.9 % (a sweep of
-  // unseen scenes, 2026-12-18). Separable scenes have one chain per body, contact k between
-  // bodies k and k + 1 (StaggeredGrid), and a body's cells follow its predecessor's; bonded
-  // ones one chain and no contacts.
-  const std::vector<FctChain>& chains = grid_.chains;
-  for (std::size_t a = 0; a < chains.size();) {
-    std::size_t b = a;
-    double c_over_dX = chains[a].max_c_over_dX;
-    while (b < contacts_.size() && closed_[b]) {
-      ++b;
-      c_over_dX = std::max(c_over_dX, chains[b].max_c_over_dX);
-    }
-    filter(chains[a].cell_begin, chains[b].cell_end, c_over_dX);
-    resum_positions(a, b, y_new);
-    a = b + 1;
-  }
+  // unseen scenes, 2026-12-18). A body's cells follow its predecessor's (StaggeredGrid).
+  for_each_joined_chains(
+      grid_, [&](std::size_t k) { return closed_[k] != 0; },
+      [&](std::size_t a, std::size_t b, double c_over_dX) {
+        filter(grid_.chains[a].cell_begin, grid_.chains[b].cell_end, c_over_dX);
+        resum_positions(a, b, y_new);
+      });
   ++stats_.corrections;
 }
 

@@ -487,17 +487,11 @@ void StaggeredFd::post_step(double, double dt, std::span<const double> y_old,
   // 2. FCT on velocity and stress, chain by chain (paper eqs. 5-11 with lumped masses). Bodies
   //    whose separable interface was closed in this step are filtered as one chain (fct_chains).
   if (fct_) {
-    const std::vector<FctChain>& chains = grid_.chains;
-    for (std::size_t a = 0; a < chains.size();) {
-      std::size_t b = a;
-      double c_over_dX = chains[a].max_c_over_dX;  // 1/s
-      while (b < contact_.size() && contact_.status(b) == 1) {
-        ++b;
-        c_over_dX = std::max(c_over_dX, chains[b].max_c_over_dX);
-      }
-      fct_chains(a, b, dt * c_over_dX, y_old, y_new);  // eps = c dt / dX, the chains' largest
-      a = b + 1;
-    }
+    for_each_joined_chains(
+        grid_, [&](std::size_t k) { return contact_.status(k) == 1; },
+        [&](std::size_t a, std::size_t b, double c_over_dX) {
+          fct_chains(a, b, dt * c_over_dX, y_old, y_new);  // eps = c dt / dX, the largest
+        });
     ++stats_.corrections;
   }
   // 3. Contact: merge closed gaps and re-join contact pairs (fd/contact.hpp (c)).

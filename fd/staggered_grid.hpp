@@ -12,6 +12,7 @@
 //
 // Lumped node masses (per unit area, kg/m^2): half of each adjacent cell's mass rho0 dX, so an
 // end node of a body carries half a cell.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -90,6 +91,25 @@ class StaggeredGrid {
  private:
   double courant_one_dt_ = 0;
 };
+
+/// Calls f(a, b, max_c_over_dX) for each run of FCT chains a .. b that the contacts between
+/// them join (closed(k): contact k, between chains k and k + 1, was closed in the step), with
+/// the largest c / dX over the run (1/s): the chains FD and FV filter as one. A bonded grid has
+/// one chain and no contacts, a separable one a chain per body.
+template <class Closed, class F>
+void for_each_joined_chains(const StaggeredGrid& grid, Closed&& closed, F&& f) {
+  const std::vector<FctChain>& chains = grid.chains;
+  for (std::size_t a = 0; a < chains.size();) {
+    std::size_t b = a;
+    double c_over_dX = chains[a].max_c_over_dX;
+    while (b < grid.contacts.size() && closed(b)) {
+      ++b;
+      c_over_dX = std::max(c_over_dX, chains[b].max_c_over_dX);
+    }
+    f(a, b, c_over_dX);
+    a = b + 1;
+  }
+}
 
 /// Physical scales for the absolute tolerances of adaptive and implicit integrators
 /// (Discretisation::tolerance_scales): node positions by the smallest cell (m), velocities by

@@ -80,7 +80,7 @@ void fct_correct_tied(std::span<const double> v_old, std::span<double> v,
   // The pieces between ties: piece p is [first(p), last(p)], tie p joins last(p), first(p+1).
   // The windowed form needs every inner piece long enough for its two windows to keep apart.
   for (std::size_t p = 1; windowed && p < ties.size(); ++p) {
-    if (ties[p] - (ties[p - 1] + 1) + 1 < 2 * kW) windowed = false;
+    if (ties[p] - ties[p - 1] < 2 * kW) windowed = false;  // the piece's length
   }
   if (!windowed) {
     const std::size_t nm = gather(v_old, v, mass, ties, 0, n, o, t, m);

@@ -144,10 +144,10 @@ class Progress {
 /// plots/profiles.py (one run's profiles.png), embedded in the executable at build time.
 extern const char* const kProfilesPlotScript;
 
-/// Runs `python3 SCRIPT OUT` (/usr/bin/python3 when present); returns its status (0 = ok).
 /// A study's `plot` key: the script base / plot must be a file (Params::fail otherwise).
 void check_plot_script(Params& root, const std::filesystem::path& base, const std::string& plot);
 
+/// Runs `python3 SCRIPT OUT` (/usr/bin/python3 when present); returns its status (0 = ok).
 int run_plot_script(const std::filesystem::path& script, const std::string& out_dir, bool quiet,
                     const char* written = "tables are written");
 
