@@ -151,10 +151,10 @@ std::string Params::where(const std::string& key) const {
   const YAML::Node& n = found.IsDefined() ? found : in_;
   int line = -1;
   if (n.IsDefined() && !n.Mark().is_null()) line = n.Mark().line + 1;
-  const bool from_cli = ctx_->overridden.count(kp) > 0;
+  const auto set = ctx_->overridden.find(kp);
   std::string loc = ctx_->file;
-  if (from_cli) {
-    loc += " (--set)";
+  if (set != ctx_->overridden.end()) {
+    loc += " (" + set->second + ")";
   } else if (line > 0) {
     loc += fmt::format(":{}", line);
   }
@@ -323,6 +323,9 @@ std::vector<Params> Params::list(const std::string& key, const std::string& doc,
     return items;
   }
   if (!n.IsSequence()) fail(key, fmt::format("expected a list, got {}", describe(n)));
+  // A required list that is empty is as missing as an absent one (`scenes: []` in a study had
+  // failed later with an empty reason: an outside sweep of study files, 2026-12-18).
+  if (required && n.size() == 0) fail(key, fmt::format("an empty list; expected at least one item ({})", doc));
   out_[key] = YAML::Node(YAML::NodeType::Sequence);
   YAML::Node seq = out_[key];
   for (std::size_t i = 0; i < n.size(); ++i) {
@@ -544,32 +547,34 @@ void check_unique_keys(const YAML::Node& n, const std::string& path, KeyWalk& w)
   w.ancestors.pop_back();
 }
 
-void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx) {
+void apply_override(YAML::Node root, const Override& o, ParamContext& ctx) {
+  const std::string& item = o.text;
+  const std::string& from = o.origin;  // "--set", "--study-set", or a study file's line
   const auto eq = item.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw InputError(fmt::format("--set '{}': expected PATH=VALUE, e.g. method.spacing=1e-4", item));
+    throw InputError(fmt::format("{} '{}': expected PATH=VALUE, e.g. method.spacing=1e-4", from, item));
   }
   if (const std::size_t at = invalid_utf8_at(item); at != std::string::npos) {
-    throw InputError(fmt::format("--set: byte {} of the argument (0x{:02X}) is not UTF-8; "
+    throw InputError(fmt::format("{}: byte {} of the argument (0x{:02X}) is not UTF-8; "
                                  "expected UTF-8 text",
-                                 at + 1, static_cast<unsigned char>(item[at])));
+                                 from, at + 1, static_cast<unsigned char>(item[at])));
   }
   const std::string path = item.substr(0, eq);
   const std::string value = item.substr(eq + 1);
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string p; std::getline(ss, p, '.');) {
-    if (p.empty()) throw InputError(fmt::format("--set '{}': empty component in key path", item));
+    if (p.empty()) throw InputError(fmt::format("{} '{}': empty component in key path", from, item));
     parts.push_back(p);
   }
   YAML::Node parsed;
   try {
     parsed = YAML::Load(value);
   } catch (const YAML::Exception& e) {
-    throw InputError(fmt::format("--set '{}': value is not valid YAML: {}", item, e.msg));
+    throw InputError(fmt::format("{} '{}': value is not valid YAML: {}", from, item, e.msg));
   }
   if (!parsed.IsDefined() || parsed.IsNull()) parsed = YAML::Node(value);
-  const std::string what = fmt::format("--set '{}'", item);  // (its lines are not the file's)
+  const std::string what = fmt::format("{} '{}'", from, item);  // (its lines are not the file's)
   KeyWalk walk{what, {}, 0, false};
   check_unique_keys(parsed, path, walk);  // tags, repeated and merge keys in the value too
   YAML::Node cur = root;
@@ -582,8 +587,7 @@ void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx)
       std::size_t idx = 0;
       auto [ptr, ec] = std::from_chars(p.data(), p.data() + p.size(), idx);
       if (ec != std::errc() || ptr != p.data() + p.size() || idx >= cur.size()) {
-        throw InputError(fmt::format("--set '{}': {} is a list of {} items; '{}' is not an index",
-                                     item, sofar.substr(0, sofar.size() - p.size() - 1),
+        throw InputError(fmt::format("{} '{}': {} is a list of {} items; '{}' is not an index", from, item, sofar.substr(0, sofar.size() - p.size() - 1),
                                      cur.size(), p));
       }
       if (last) {
@@ -595,7 +599,7 @@ void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx)
       continue;
     }
     if (cur.IsScalar()) {
-      throw InputError(fmt::format("--set '{}': {} is a value, not a block", item,
+      throw InputError(fmt::format("{} '{}': {} is a value, not a block", from, item,
                                    sofar.substr(0, sofar.size() - p.size() - 1)));
     }
     if (last) {
@@ -607,13 +611,13 @@ void apply_override(YAML::Node root, const std::string& item, ParamContext& ctx)
       cur.reset(next);
     }
   }
-  ctx.overridden.insert(path);
+  ctx.overridden[path] = from;
 }
 
 }  // namespace
 
 Params load_scene_string(const std::string& text, const std::string& name,
-                         const std::vector<std::string>& overrides, YamlDocument document) {
+                         const OverrideList& overrides, YamlDocument document) {
   const bool study = document == YamlDocument::study;
   auto ctx = std::make_shared<ParamContext>();
   ctx->file = name;
@@ -666,7 +670,7 @@ Params load_scene_string(const std::string& text, const std::string& name,
   }
   KeyWalk walk{name, {}, 0};
   check_unique_keys(root, "", walk);
-  for (const auto& o : overrides) {
+  for (const auto& o : overrides.items) {
     try {
       apply_override(root, o, *ctx);
     } catch (const InputError& e) {
@@ -676,7 +680,7 @@ Params load_scene_string(const std::string& text, const std::string& name,
   return Params(root, "", ctx);
 }
 
-Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides,
+Params load_scene_file(const std::string& file, const OverrideList& overrides,
                        YamlDocument document) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) {

@@ -28,11 +28,33 @@ struct ParamDoc {
   std::string doc;
 };
 
+/// One PATH=VALUE override of a scene (or study) key and where it came from, for messages:
+/// "--set" (the command line, and the default), "--study-set", or the study file's line and
+/// key that asked for it (an outside sweep of study files, 2026-12-18: a study's own `set`
+/// items were reported as "(--set)", with no line).
+struct Override {
+  std::string text;            ///< PATH=VALUE
+  std::string origin = "--set";
+  Override(std::string t) : text(std::move(t)) {}  // NOLINT: a text is an override from --set
+  Override(const char* t) : text(t) {}             // NOLINT
+  Override(std::string t, std::string from) : text(std::move(t)), origin(std::move(from)) {}
+};
+
+/// The overrides of one read, in order (later ones win): texts (each from "--set"), or
+/// Overrides with their origins.
+struct OverrideList {
+  std::vector<Override> items;
+  OverrideList() = default;
+  OverrideList(std::initializer_list<Override> l) : items(l) {}              // NOLINT
+  OverrideList(const std::vector<Override>& v) : items(v) {}                 // NOLINT
+  OverrideList(const std::vector<std::string>& v) : items(v.begin(), v.end()) {}  // NOLINT
+};
+
 /// Shared state of one scene read: the file name, the keys set on the command line,
 /// the warnings and the documentation gathered so far.
 struct ParamContext {
   std::string file;                      ///< scene file name for messages
-  std::set<std::string> overridden;      ///< dotted paths set by --set (no line number)
+  std::map<std::string, std::string> overridden;  ///< dotted path -> its Override::origin
   std::vector<std::string> warnings;     ///< blocks present but not used by the method
   std::vector<ParamDoc> docs;            ///< every key that was read, in reading order
 };
@@ -76,7 +98,8 @@ class Params {
 
   /// Sub-block (a mapping), empty when the scene omits it.
   Params child(const std::string& key, const std::string& doc);
-  /// A sequence of mappings (e.g. bodies). Throws if the key is not a sequence.
+  /// A sequence of mappings (e.g. bodies). Throws if the key is not a sequence, or when
+  /// `required` if it is absent or empty.
   std::vector<Params> list(const std::string& key, const std::string& doc, bool required);
   /// A block the scene provides but the method will not use: warn and drop it from resolved.
   void ignore(const std::string& key, const std::string& why);
@@ -126,12 +149,12 @@ enum class YamlDocument { scene, study };
 /// too), YAML syntax errors (with line), binary content, a second YAML document, a
 /// non-mapping top level, repeated keys, merge keys (`<<`), an alias inside the block it
 /// names or aliases expanding past 100000 blocks, or a malformed override.
-Params load_scene_file(const std::string& file, const std::vector<std::string>& overrides,
+Params load_scene_file(const std::string& file, const OverrideList& overrides,
                        YamlDocument document = YamlDocument::scene);
 
 /// The same from a string (tests).
 Params load_scene_string(const std::string& text, const std::string& name,
-                         const std::vector<std::string>& overrides,
+                         const OverrideList& overrides,
                          YamlDocument document = YamlDocument::scene);
 
 /// Formats a double so that it reads back to the same value (for resolved.yaml).

@@ -317,6 +317,22 @@ std::string exact_breakpoints(const ExactSolution& exact, const Scene& s, Field 
 
 }  // namespace
 
+void create_output_folder(const std::filesystem::path& dir) {
+  try {
+    std::filesystem::create_directories(dir);
+  } catch (const std::filesystem::filesystem_error& e) {
+    const std::string what =
+        fmt::format("output folder '{}' (--out): {}", dir.string(), e.code().message());
+    // A path through or onto a file is a bad argument (status 2; found by a sweep of unseen
+    // scenes, where it was 1, and for studies by a sweep of study files); a folder the system
+    // refuses (permissions, a full or read-only disk) is not the input's fault (1).
+    if (e.code() == std::errc::not_a_directory || e.code() == std::errc::file_exists) {
+      throw InputError(what + "; expected a folder, or a path where one can be made");
+    }
+    throw std::runtime_error(what);
+  }
+}
+
 void request_interrupt() { g_interrupt.store(true); }
 
 bool interrupt_signalled() { return g_signalled.load(); }
@@ -426,8 +442,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (options.timers) timed.emplace(d);
   integ.init(timed ? static_cast<Discretisation&>(*timed) : d, 0.0, y0);
   if (write) {
+    create_output_folder(options.out_dir);
     try {
-      std::filesystem::create_directories(options.out_dir);
       // The files of an earlier run in the same folder go first: a run that fails before
       // its first output time must not leave another run's profiles beside its summary.
       for (const char* f : {"profiles.csv", "exact.csv", "summary.json"})
@@ -435,15 +451,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       remove_stale_temporaries(options.out_dir,
                                {"profiles.csv", "exact.csv", "summary.json", "resolved.yaml"});
     } catch (const std::filesystem::filesystem_error& e) {
-      const std::string what = fmt::format("output folder '{}' (--out): {}",
-                                           options.out_dir.string(), e.code().message());
-      // A path through or onto a file is a bad argument (status 2; found by a sweep of
-      // unseen scenes, where it was 1); a folder the system refuses (permissions, a full or
-      // read-only disk) is not the input's fault (1).
-      if (e.code() == std::errc::not_a_directory || e.code() == std::errc::file_exists) {
-        throw InputError(what + "; expected a folder, or a path where one can be made");
-      }
-      throw std::runtime_error(what);
+      throw std::runtime_error(fmt::format("output folder '{}' (--out): {}",
+                                           options.out_dir.string(), e.code().message()));
     }
     write_atomic(options.out_dir / "resolved.yaml", sim.file.resolved_yaml());
   }

@@ -84,6 +84,10 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options);
 /// The flag the SIGINT/SIGTERM handler sets while a run is in progress.
 void request_interrupt();
 
+/// Creates the output folder `dir` (and its parents) if missing: InputError (status 2) when
+/// the path runs through or onto a file, std::runtime_error when the system refuses it.
+void create_output_folder(const std::filesystem::path& dir);
+
 /// While one is alive, SIGINT, SIGTERM and SIGHUP (unless ignored) are caught: the run in
 /// progress ends "interrupted" after its step, and so does every later run_simulation at its
 /// first step. run_simulation holds one; a study holds one for its whole length, so that a

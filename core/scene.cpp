@@ -110,7 +110,6 @@ SceneFile read_scene(Params root) {
 
   // --- bodies ---
   auto bodies = root.list("bodies", "bodies, left to right, touching or apart", true);
-  if (bodies.empty()) root.fail("bodies", "expected at least one body");
   std::set<std::string> names;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     Params& bp = bodies[i];
@@ -305,7 +304,7 @@ SceneFile read_scene(Params root) {
   return f;
 }
 
-SceneFile read_scene_file(const std::string& file, const std::vector<std::string>& overrides) {
+SceneFile read_scene_file(const std::string& file, const OverrideList& overrides) {
   return read_scene(load_scene_file(file, overrides));
 }
 

@@ -100,6 +100,6 @@ Registry<MethodBlockCheck>& method_block_checks();
 
 /// Reads and validates the core of a scene. Throws InputError (exit status 2).
 SceneFile read_scene(Params root);
-SceneFile read_scene_file(const std::string& file, const std::vector<std::string>& overrides);
+SceneFile read_scene_file(const std::string& file, const OverrideList& overrides);
 
 }  // namespace fctlab

@@ -69,7 +69,7 @@ int plot_profiles(const std::string& out, bool quiet) {
   return rc == 0 ? 0 : kExitOther;
 }
 
-int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std::string out,
+int cmd_run(const std::string& scene, const OverrideList& sets, std::string out,
             bool quiet, double progress_every, bool plot, bool timers) {
   // Signals are caught from the start (core/run.hpp): one during the set-up (a large scene's
   // takes seconds) ends the run "interrupted" at its first step, with its summary, where the
@@ -109,7 +109,7 @@ int cmd_run(const std::string& scene, const std::vector<std::string>& sets, std:
   return plotted ? plot_profiles(out, quiet) : 0;
 }
 
-int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
+int cmd_check(const std::string& scene, const OverrideList& sets) {
   Simulation sim = build_simulation(read_scene_file(scene, sets));
   // The integrator's set-up reads what only it can check (PETSc's options string: an option
   // no PETSc object reads passed `check` and failed `run` with status 2; the contract audit
@@ -230,8 +230,8 @@ int main(int argc, char** argv) {
     if (stu->parsed()) {
       StudyOptions o;
       o.out_dir = out;
-      o.extra_sets = sets;
-      o.study_sets = study_sets;
+      o.extra_sets.assign(sets.begin(), sets.end());
+      for (const auto& t : study_sets) o.study_sets.emplace_back(t, "--study-set");
       o.quiet = quiet;
       return run_study(study, o);
     }

@@ -31,13 +31,18 @@ struct Bisection {
   int max_runs = 24;
 };
 
+/// An override the study computes (not one of the file's `set` items), named in messages.
+Override chosen(std::string text, const char* what) {
+  return {std::move(text), fmt::format("the stability study's {}", what)};
+}
+
 struct Case {
   std::string label, title, skip, mode = "bisect";
   fs::path scene;
-  std::vector<std::string> sets;
+  std::vector<Override> sets;
   std::vector<double> cfls;
   double transits = kNaN;
-  std::string sweep_key;
+  std::string sweep_key, sweep_at;  ///< sweep_at: the study file's line of sweep.key
   std::vector<std::string> sweep_values;
   double invariance = kNaN;
   std::vector<MethodVariant> grid;
@@ -87,23 +92,24 @@ std::string pct(double v, int d = 2) { return std::isfinite(v) ? fmt::format("{:
 
 class StabilityRunner {
  public:
-  StabilityRunner(const StudyOptions& o, std::vector<std::string> common, Test t, Bisection b,
+  StabilityRunner(const StudyOptions& o, std::vector<Override> common, Test t, Bisection b,
                   double budget, Progress& progress)
       : opt_(o), common_(std::move(common)), test_(t), bis_(b), budget_(budget), progress_(progress) {}
 
   bool interrupted() const { return interrupted_; }
 
   /// The overrides of one run: case, sweep value, method, Courant number, and the run length.
-  std::vector<std::string> sets_for(const Case& c, const std::string& value, const MethodVariant& m,
-                                    double cfl, double transits,
-                                    const std::vector<std::string>& more = {}) const {
-    std::vector<std::string> sets = join_sets({common_, c.sets});
-    if (!c.sweep_key.empty() && c.sweep_key != "transits") sets.push_back(c.sweep_key + "=" + value);
-    sets = join_sets({sets, m.sets, more, {"method.integrator.cfl=" + format_number(cfl)}, opt_.extra_sets});
+  std::vector<Override> sets_for(const Case& c, const std::string& value, const MethodVariant& m,
+                                 double cfl, double transits,
+                                 const std::vector<Override>& more = {}) const {
+    std::vector<Override> sets = join_sets({common_, c.sets});
+    if (!c.sweep_key.empty() && c.sweep_key != "transits")
+      sets.emplace_back(c.sweep_key + "=" + value, c.sweep_at);
+    sets = join_sets({sets, m.sets, more, {chosen("method.integrator.cfl=" + format_number(cfl), "the Courant number under test")}, opt_.extra_sets});
     const SceneFile sf = read_scene_file(c.scene.string(), sets);
     const double T = transits * transit_time(sf.scene);
-    sets.push_back("end_time=" + format_number(T));
-    sets.push_back("output.times=[" + format_number(T) + "]");
+    sets.push_back(chosen("end_time=" + format_number(T), "the run length"));
+    sets.push_back(chosen("output.times=[" + format_number(T) + "]", "the run length"));
     return sets;
   }
 
@@ -113,7 +119,7 @@ class StabilityRunner {
   }
 
   Trial trial(const Case& c, const std::string& value, const MethodVariant& m, double cfl,
-              const std::string& item, const std::vector<std::string>& more = {},
+              const std::string& item, const std::vector<Override>& more = {},
               double transits = kNaN) {
     Trial t;
     t.cfl = cfl;
@@ -246,7 +252,7 @@ class StabilityRunner {
     {
       StabRow row = base_row(c, "coarsest", m);
       const double h = shortest / 4;
-      Trial t = trial(c, "", m, cfl, item + " coarsest", {"method.spacing=" + format_number(h)});
+      Trial t = trial(c, "", m, cfl, item + " coarsest", {chosen("method.spacing=" + format_number(h), "the spacing under test")});
       row.cfl = cfl;
       row.rec = t.rec;
       row.rec.spacing = h;
@@ -265,7 +271,7 @@ class StabilityRunner {
       try {
         build_simulation(read_scene_file(c.scene.string(),
                                          join_sets({common_, c.sets, m.sets,
-                                                    {"method.spacing=" + format_number(h)},
+                                                    {chosen("method.spacing=" + format_number(h), "the spacing under test")},
                                                     opt_.extra_sets})));
         row.outcome = "accepted";
         row.message = "expected an out-of-range input error";
@@ -286,10 +292,13 @@ class StabilityRunner {
       reset_peak_rss();
       progress_.update(fmt::format("{} finest h={}", item, format_number(h)));
       try {
-        std::vector<std::string> sets =
+        std::vector<Override> sets =
             join_sets({common_, c.sets, m.sets,
-                       {"method.spacing=" + format_number(h), "method.integrator.cfl=" + format_number(cfl)},
-                       opt_.extra_sets, {"end_time=" + format_number(T), "output.times=[" + format_number(T) + "]"}});
+                       {chosen("method.spacing=" + format_number(h), "the spacing under test"),
+                        chosen("method.integrator.cfl=" + format_number(cfl), "the Courant number under test")},
+                       opt_.extra_sets,
+                       {chosen("end_time=" + format_number(T), "the run length"),
+                        chosen("output.times=[" + format_number(T) + "]", "the run length")}});
         Simulation sim = build_simulation(read_scene_file(c.scene.string(), sets));
         bool timed_out = false;
         RunResult r = run_with_budget(sim, RunOptions{"", true}, budget_, timed_out);
@@ -331,7 +340,7 @@ class StabilityRunner {
   }
 
   const StudyOptions& opt_;
-  std::vector<std::string> common_;
+  std::vector<Override> common_;
   Test test_;
   Bisection bis_;
   double budget_;
@@ -522,7 +531,7 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
     }
     c.title = cp.get<std::string>("title", "", "what the case is");
     c.skip = cp.get<std::string>("skip", "", "when given: the case is listed with this note, not run");
-    c.scene = base / cp.require<std::string>("scene", "scene file, relative to the study");
+    c.scene = scene_file_at(cp, "scene", base);
     c.sets = read_set_list(cp, "set");
     c.mode = cp.get_choice("mode", "bisect", {"bisect", "fixed", "spacing_limits"},
                            "bisect: largest stable Courant number; fixed: run at cfls; "
@@ -536,6 +545,7 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
     if (cp.has("sweep")) {
       Params sw = cp.child("sweep", "{key, values}");
       c.sweep_key = sw.require<std::string>("key", "scene key path, or transits");
+      c.sweep_at = sw.where("key");
       c.sweep_values = read_scalar_list(sw, "values", "the values");
       if (c.sweep_values.empty()) sw.fail("values", "give at least one value");
       if (c.sweep_key == "transits")
@@ -563,7 +573,7 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
   check_plot_script(root, base, plot);
   root.finish();
   std::string out_dir = options.out_dir.empty() ? "out/" + name : options.out_dir;
-  fs::create_directories(out_dir);
+  create_output_folder(out_dir);
 
   // Validate every (case, value, method) at the first Courant number it would run.
   Progress progress(0, options.quiet);

@@ -88,7 +88,7 @@ int run_study_kind(const std::string& file, const StudyOptions& options) {
 }  // namespace
 
 int run_study_file(const std::string& file, std::string out_dir,
-                   const std::vector<std::string>& extra_sets, bool quiet) {
+                   const std::vector<Override>& extra_sets, bool quiet) {
   StudyOptions o;
   o.out_dir = std::move(out_dir);
   o.extra_sets = extra_sets;
@@ -98,20 +98,19 @@ int run_study_file(const std::string& file, std::string out_dir,
 
 int run_runs_study(Params& root, const std::string& file, const StudyOptions& options) {
   std::string out_dir = options.out_dir;
-  const std::vector<std::string>& extra_sets = options.extra_sets;
+  const std::vector<Override>& extra_sets = options.extra_sets;
   const bool quiet = options.quiet;
   const study::StudyHeader header = study::read_study_header(root, file);
   const fs::path& base = header.base;
   const std::string& name = header.name;
-  const std::string scene_rel = root.require<std::string>("scene", "scene file, relative to the study");
-  const fs::path scene = base / scene_rel;
+  const fs::path scene = study::scene_file_at(root, "scene", base);
   const auto common = read_set_list(root, "set");
   auto runs = root.list("runs", "labelled runs, each {label, title, set}", true);
   const std::string plot = root.get<std::string>("plot", "", "plot script run as python3 SCRIPT OUT");
   study::check_plot_script(root, base, plot);
   struct RunSpec {
     std::string label, title;
-    std::vector<std::string> sets;
+    std::vector<Override> sets;
   };
   std::vector<RunSpec> specs;
   for (auto& r : runs) {
@@ -135,11 +134,11 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
   }
   root.finish();
   if (out_dir.empty()) out_dir = "out/" + name;
-  fs::create_directories(out_dir);
+  create_output_folder(out_dir);
 
   // Validate every run before running any, so a typo fails fast (exit 2).
   for (const auto& s : specs) {
-    std::vector<std::string> sets = common;
+    std::vector<Override> sets = common;
     sets.insert(sets.end(), s.sets.begin(), s.sets.end());
     sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
     try {
@@ -158,7 +157,7 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
   bool interrupted = false;
   for (std::size_t k = 0; k < specs.size() && !interrupted; ++k) {
     const auto& s = specs[k];
-    std::vector<std::string> sets = common;
+    std::vector<Override> sets = common;
     sets.insert(sets.end(), s.sets.begin(), s.sets.end());
     sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
     Simulation sim = build_simulation(read_scene_file(scene.string(), sets));

@@ -38,8 +38,8 @@ struct StudyRow {
 /// How a study is run (the command line of `fctlab study`).
 struct StudyOptions {
   std::string out_dir;                  ///< empty: out/<study name>
-  std::vector<std::string> extra_sets;  ///< --set: applied to every run, after the study's own
-  std::vector<std::string> study_sets;  ///< --study-set: overrides of the study file's own keys
+  std::vector<Override> extra_sets;  ///< --set: applied to every run, after the study's own
+  std::vector<Override> study_sets;  ///< --study-set (origin "--study-set"): the study file's keys
   bool quiet = false;                   ///< no progress display
 };
 
@@ -51,7 +51,7 @@ int run_study(const std::string& file, const StudyOptions& options);
 
 /// The same with the options spelled out (kept for callers of the first version).
 int run_study_file(const std::string& file, std::string out_dir,
-                   const std::vector<std::string>& extra_sets = {}, bool quiet = false);
+                   const std::vector<Override>& extra_sets = {}, bool quiet = false);
 
 /// The `kind: runs` study on its already-loaded file (root).
 int run_runs_study(Params& root, const std::string& file, const StudyOptions& options);

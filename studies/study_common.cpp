@@ -1,5 +1,8 @@
 #include "studies/study_common.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 
 #include <fmt/format.h>
@@ -10,6 +13,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -19,6 +23,7 @@
 #include <thread>
 
 #include "core/errors.hpp"
+#include "core/run.hpp"
 
 namespace fctlab::study {
 
@@ -58,13 +63,31 @@ std::string not_applicable_section(
   return md + "\n";
 }
 
-std::vector<std::string> read_set_list(Params& p, const std::string& key) {
-  return read_text_list(p, key, "overrides PATH=VALUE, as with --set", "PATH=VALUE overrides",
-                        "a PATH=VALUE text");
+fs::path scene_file_at(Params& p, const std::string& key, const fs::path& base) {
+  const fs::path f = base / p.require<std::string>(key, "scene file, relative to the study");
+  // Found here, with the study file's line, not when the scene is first read (an outside
+  // sweep of study files, 2026-12-18: "scenes/none.yaml: cannot open", no study line).
+  if (!fs::is_regular_file(f)) {
+    p.fail(key, fmt::format("no such scene file: {} (relative to the study file)", f.string()));
+  }
+  return f;
 }
 
-std::vector<std::string> join_sets(std::initializer_list<std::vector<std::string>> lists) {
-  std::vector<std::string> all;
+std::vector<Override> read_set_list(Params& p, const std::string& key) {
+  std::vector<Override> sets;
+  const std::vector<std::string> texts = read_text_list(
+      p, key, "overrides PATH=VALUE, as with --set", "PATH=VALUE overrides", "a PATH=VALUE text");
+  for (std::size_t i = 0; i < texts.size(); ++i) sets.push_back(set_from(p, key, i, texts[i]));
+  return sets;
+}
+
+Override set_from(const Params& p, const std::string& key, std::size_t item,
+                  const std::string& text) {
+  return {text, fmt::format("{} item {}", p.where(key), item)};
+}
+
+std::vector<Override> join_sets(std::initializer_list<std::vector<Override>> lists) {
+  std::vector<Override> all;
   for (const auto& l : lists) all.insert(all.end(), l.begin(), l.end());
   return all;
 }
@@ -95,7 +118,7 @@ enum class Axis { discretisation, stabilisation, integrator };
 
 struct AxisItem {
   std::string label;
-  std::vector<std::string> sets;
+  std::vector<Override> sets;
   std::optional<YAML::Node> stabilisations, integrators;  ///< per-discretisation replacements
 };
 
@@ -184,6 +207,7 @@ std::vector<AxisItem> parse_axis(const Params& p, const std::string& key, const 
     }
     if (a.label.find('/') != std::string::npos && axis != Axis::stabilisation)
       p.fail(key, fmt::format("item {}: label '{}' may not contain '/'", i, a.label));
+    for (auto& o : a.sets) o = set_from(p, key, i, o.text);  // messages name this item
     for (std::size_t j = 0; j < items.size(); ++j) {
       // Two items of one label would give two methods of one name: rows, curves and folders
       // of one overwriting the other's.
@@ -510,20 +534,59 @@ void check_plot_script(Params& root, const fs::path& base, const std::string& pl
 int run_plot_script(const fs::path& script, const std::string& out_dir, bool quiet,
                     const char* written) {
   const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string cmd = fmt::format("{} {} {}{}", shell_quote(py), shell_quote(script.string()),
-                                      shell_quote(out_dir), quiet ? " >/dev/null" : "");
+  const std::string shown = fmt::format("{} {} {}", shell_quote(py), shell_quote(script.string()),
+                                        shell_quote(out_dir));
   std::fflush(stdout);  // what this process printed comes before the script's lines
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    // std::system returns a wait status: say what it means.
-    const std::string how = rc == -1               ? std::string("could not be started")
-                            : WIFEXITED(rc)        ? fmt::format("exit status {}", WEXITSTATUS(rc))
-                            : WIFSIGNALED(rc)      ? fmt::format("killed by signal {}", WTERMSIG(rc))
-                                                   : fmt::format("wait status {}", rc);
-    std::fprintf(stderr, "fctlab: error: plot script failed (%s: %s); %s\n", cmd.c_str(),
-                 how.c_str(), written);
+  // posix_spawn, not std::system: the script gets its own process group, so a Ctrl-C at the
+  // terminal reaches fctlab alone (std::system's child took it too and printed Python's
+  // KeyboardInterrupt traceback: the outside sweep of 2026-12-18), and fctlab, which holds
+  // the study's InterruptScope, stops the script with SIGTERM (no traceback) and says so.
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  if (quiet) posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  std::string a0 = py, a1 = script.string(), a2 = out_dir;
+  char* argv[] = {a0.data(), a1.data(), a2.data(), nullptr};
+  pid_t pid = -1;
+  const int err = posix_spawnp(&pid, py.c_str(), &files, &attr, argv, environ);
+  posix_spawn_file_actions_destroy(&files);
+  posix_spawnattr_destroy(&attr);
+  std::string how;
+  if (err != 0) {
+    how = fmt::format("could not be started: {}", std::strerror(err));
+  } else {
+    bool stopped = false;
+    int status = 0;
+    for (;;) {
+      const pid_t r = ::waitpid(pid, &status, WNOHANG);
+      if (r == pid) break;
+      if (r == -1 && errno != EINTR) {
+        status = -1;
+        break;
+      }
+      if (!stopped && interrupt_signalled()) {
+        ::kill(pid, SIGTERM);
+        stopped = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (stopped) {
+      how = "stopped by the interrupt";
+    } else if (status == -1) {
+      how = "its status is lost";
+    } else if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+      how = fmt::format("exit status {}", WEXITSTATUS(status));
+    } else if (WIFSIGNALED(status)) {
+      how = fmt::format("killed by signal {}", WTERMSIG(status));
+    }
   }
-  return rc;
+  if (how.empty()) return 0;
+  std::fprintf(stderr, "fctlab: error: plot script failed (%s: %s); %s\n", shown.c_str(),
+               how.c_str(), written);
+  return 1;
 }
 
 double fitted_rate(const std::vector<double>& h, const std::vector<double>& e) {

@@ -54,10 +54,19 @@ std::string not_applicable_section(
 std::vector<std::string> read_text_list(Params& p, const std::string& key, const std::string& doc,
                                         const std::string& list_of, const std::string& item);
 /// A list of PATH=VALUE overrides at `key` (a text or a list of texts); empty when absent.
-std::vector<std::string> read_set_list(Params& p, const std::string& key);
+/// The scene file named at `key` (relative to the study file's folder `base`); Params::fail
+/// when it is not a file, so that the message has the study file's line.
+std::filesystem::path scene_file_at(Params& p, const std::string& key,
+                                    const std::filesystem::path& base);
+
+/// Each override's origin is the study file's line and key, "FILE:LINE: KEY item I".
+std::vector<Override> read_set_list(Params& p, const std::string& key);
+/// The override `text` asked for by item `item` of `key` in the study file p reads.
+Override set_from(const Params& p, const std::string& key, std::size_t item,
+                  const std::string& text);
 
 /// Concatenation of override lists, in order (later ones win).
-std::vector<std::string> join_sets(std::initializer_list<std::vector<std::string>> lists);
+std::vector<Override> join_sets(std::initializer_list<std::vector<Override>> lists);
 
 /// One wave transit: the time a longitudinal wave takes to cross every body once,
 /// sum over bodies of length / wave speed, s.
@@ -71,7 +80,7 @@ std::string csv_number(double v);
 struct MethodVariant {
   std::string label;
   std::string discretisation, stabilisation, integrator;  ///< the axis labels
-  std::vector<std::string> sets;
+  std::vector<Override> sets;
 };
 
 /// Reads discretisations/stabilisations/integrators/methods from `block` (file header).

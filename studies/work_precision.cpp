@@ -24,7 +24,7 @@ namespace {
 struct SceneSpec {
   std::string label;
   fs::path file;
-  std::vector<std::string> sets;
+  std::vector<Override> sets;
 };
 
 struct Timing {
@@ -45,9 +45,8 @@ std::vector<SceneSpec> read_scenes(Params& root, const fs::path& base) {
   if (root.has("scenes")) {
     for (auto& s : root.list("scenes", "scenes, each {label, file, set}", true)) {
       SceneSpec sp;
-      const std::string f = s.require<std::string>("file", "scene file, relative to the study");
-      sp.file = base / f;
-      sp.label = s.get<std::string>("label", fs::path(f).stem().string(), "scene label");
+      sp.file = scene_file_at(s, "file", base);
+      sp.label = s.get<std::string>("label", sp.file.stem().string(), "scene label");
       for (std::size_t j = 0; j < scenes.size(); ++j) {
         // Rows, reports and plot files are per scene label (work_precision_LABEL.png).
         if (scenes[j].label == sp.label)
@@ -59,8 +58,8 @@ std::vector<SceneSpec> read_scenes(Params& root, const fs::path& base) {
       scenes.push_back(sp);
     }
   } else {
-    const std::string f = root.require<std::string>("scene", "scene file, relative to the study");
-    scenes.push_back({fs::path(f).stem().string(), base / f, {}});
+    const fs::path f = scene_file_at(root, "scene", base);
+    scenes.push_back({f.stem().string(), f, {}});
   }
   return scenes;
 }
@@ -358,6 +357,7 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
                                          "integrators, methods (studies/study_common.hpp)");
   const auto grid = read_method_grid(grid_block, {"leapfrog"});
   const auto spacings = read_spacings(root);
+  const std::string spacings_at = root.where("spacings");  // the origin of method.spacing
   const double error_time =
       root.has("error_time")
           ? root.get_number("error_time", 0, 0, 1e300, "output time of the errors (default: the last)")
@@ -387,10 +387,10 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
   check_plot_script(root, base, plot);
   root.finish();
   std::string out_dir = options.out_dir.empty() ? "out/" + name : options.out_dir;
-  fs::create_directories(out_dir);
+  create_output_folder(out_dir);
 
   auto sets_for = [&](const SceneSpec& sc, const MethodVariant& m, double h) {
-    return join_sets({common, sc.sets, m.sets, {"method.spacing=" + format_number(h)},
+    return join_sets({common, sc.sets, m.sets, {{"method.spacing=" + format_number(h), spacings_at}},
                       options.extra_sets});
   };
 
@@ -401,7 +401,7 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
       double end_time = 0;  // s
       try {
         end_time = read_scene_file(sc.file.string(),
-                                   join_sets({common, sc.sets, {"method.spacing=" + format_number(h)},
+                                   join_sets({common, sc.sets, {{"method.spacing=" + format_number(h), spacings_at}},
                                               options.extra_sets}))
                        .scene.end_time;
       } catch (const InputError& e) {

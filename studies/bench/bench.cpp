@@ -87,7 +87,7 @@ void sizes_to_1e7(benchmark::internal::Benchmark* b) {
 Simulation bar(long n, const std::string& discretisation, const std::vector<std::string>& extra = {}) {
   register_everything();
   const double length = 0.1, spacing = length / static_cast<double>(n);
-  std::vector<std::string> sets = {"method.discretisation=" + discretisation,
+  std::vector<Override> sets = {"method.discretisation=" + discretisation,
                                    "method.spacing=" + format_number(spacing)};
   sets.insert(sets.end(), extra.begin(), extra.end());
   const std::string scene = R"(scene: bench

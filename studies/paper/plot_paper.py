@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plots"))
-from profiles import exact_curves  # noqa: E402  (one reader of exact.csv)
+from profiles import exact_curves, save_figure  # noqa: E402  (one reader of exact.csv)
 
 UNITS = {"velocity": ("velocity (m/s)", 1.0), "stress": ("stress (GPa)", 1e-9)}
 
@@ -91,7 +91,7 @@ def main(out):
             fig.suptitle(f"{disc.upper()}: {field}, flyer impact at 50 m/s (exact dashed)")
             fig.tight_layout()
             path = os.path.join(out, f"{disc}_{field}.png")
-            fig.savefig(path, dpi=110)
+            save_figure(fig, path, dpi=110)
             plt.close(fig)
             print("wrote", path)
 
@@ -118,7 +118,7 @@ def main(out):
         ax.legend(fontsize=8)
     fig.tight_layout()
     path = os.path.join(out, "l1_overshoot.png")
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     print("wrote", path)
 

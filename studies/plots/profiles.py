@@ -22,6 +22,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 FIELDS = [("velocity", "velocity (m/s)", 1.0), ("stress", "stress (GPa)", 1e-9)]
 
 
+def save_figure(fig, path, **kwargs):
+    """Writes the figure under a temporary name first: a script stopped mid-write (fctlab
+    stops it with SIGTERM on an interrupt) never leaves a half-written PNG under its name."""
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, **kwargs)
+    os.replace(tmp, path)
+
+
 def read_rows(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -94,9 +102,7 @@ def main(out):
     fig.suptitle(title + (" (exact dashed)" if exact_rows else ""))
     fig.tight_layout()
     path = os.path.join(out, "profiles.png")
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)  # never a half-written profiles.png
+    save_figure(fig, path, dpi=110)
     print(f"plot: {path}")
 
 

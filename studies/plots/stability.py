@@ -20,6 +20,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from profiles import save_figure  # noqa: E402  (this folder; never a half-written PNG)
 import numpy as np  # noqa: E402
 
 
@@ -74,7 +76,7 @@ def main(out):
         ax.set_title("Largest stable Courant number (bisection; test: no non-finite values, "
                      "energy growth <= 1 %)", fontsize=9)
         fig.tight_layout()
-        fig.savefig(os.path.join(out, "stability.png"), dpi=110)
+        save_figure(fig, os.path.join(out, "stability.png"), dpi=110)
         plt.close(fig)
         made.append("stability.png")
 
@@ -139,7 +141,7 @@ def main(out):
         fig.suptitle(f"case {c}", fontsize=10)
         fig.tight_layout()
         name = f"stability_{c}.png"
-        fig.savefig(os.path.join(out, name), dpi=110, bbox_inches="tight")
+        save_figure(fig, os.path.join(out, name), dpi=110, bbox_inches="tight")
         plt.close(fig)
         made.append(name)
     print(f"plots: {', '.join(made)} in {out}")

@@ -19,6 +19,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from profiles import save_figure  # noqa: E402  (this folder; never a half-written PNG)
+
 STYLE_BY_DISC = {"fd": "-", "fv": "-.", "sph": "--"}
 MARKERS = ["o", "s", "^", "v", "D", "P", "X", "*", "<", ">"]
 
@@ -85,7 +87,7 @@ def main(out):
                      "line style: fd -, fv -., sph --; marker: integrator)")
         axes[1].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5))
         fig.tight_layout()
-        fig.savefig(os.path.join(out, f"work_precision_{scene}.png"), dpi=110, bbox_inches="tight")
+        save_figure(fig, os.path.join(out, f"work_precision_{scene}.png"), dpi=110, bbox_inches="tight")
         plt.close(fig)
 
         # 2. Error against spacing, observed rates.
@@ -111,7 +113,7 @@ def main(out):
         axes[1].set_ylabel("stress L1 error (% of exact stress range)")
         fig.suptitle(f"Convergence, scene {scene}: observed rate = least-squares slope of log L1 on log h")
         fig.tight_layout()
-        fig.savefig(os.path.join(out, f"convergence_{scene}.png"), dpi=110, bbox_inches="tight")
+        save_figure(fig, os.path.join(out, f"convergence_{scene}.png"), dpi=110, bbox_inches="tight")
         plt.close(fig)
     print(f"plots: {', '.join(f'work_precision_{s}.png, convergence_{s}.png' for s in scenes)} in {out}")
 
