@@ -7,22 +7,35 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace fctlab {
 
-void write_atomic(const std::filesystem::path& path, const std::string& content) {
-  const std::filesystem::path tmp =
-      path.parent_path() / fmt::format(".{}.tmp.{}", path.filename().string(), ::getpid());
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp.string()));
-  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&
-                  std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+namespace {
+constexpr const char* kProfileHeader = "time,body,X,x,velocity,stress,density\n";
+
+/// A temporary beside `path` (write_atomic's name), its data synced, renamed over `path`.
+void sync_and_rename(std::FILE* f, const std::filesystem::path& tmp,
+                     const std::filesystem::path& path, bool ok) {
+  ok = ok && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
   if (std::fclose(f) != 0 || !ok) {
     std::filesystem::remove(tmp);
     throw std::runtime_error(fmt::format("{}: write failed", path.string()));
   }
   std::filesystem::rename(tmp, path);  // atomic on POSIX within one file system
+}
+
+std::filesystem::path temporary_for(const std::filesystem::path& path) {
+  return path.parent_path() / fmt::format(".{}.tmp.{}", path.filename().string(), ::getpid());
+}
+}  // namespace
+
+void write_atomic(const std::filesystem::path& path, const std::string& content) {
+  const std::filesystem::path tmp = temporary_for(path);
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp.string()));
+  sync_and_rename(f, tmp, path, std::fwrite(content.data(), 1, content.size(), f) == content.size());
 }
 
 void remove_stale_temporaries(const std::filesystem::path& dir,
@@ -44,7 +57,60 @@ void remove_stale_temporaries(const std::filesystem::path& dir,
   }
 }
 
-ProfileTable::ProfileTable() : text_("time,body,X,x,velocity,stress,density\n") {}
+
+ProfileTable::ProfileTable() : text_(kProfileHeader) {}
+
+ProfileTable::ProfileTable(std::filesystem::path spool)
+    : text_(kProfileHeader), spool_path_(std::move(spool)) {
+  spool_ = std::fopen(spool_path_.c_str(), "w+b");
+  if (!spool_) throw std::runtime_error(fmt::format("{}: cannot open for writing", spool_path_.string()));
+  spool_pending();
+}
+
+ProfileTable::~ProfileTable() {
+  if (!spool_) return;
+  std::fclose(spool_);
+  std::error_code ec;
+  std::filesystem::remove(spool_path_, ec);
+}
+
+const std::string& ProfileTable::text() const {
+  if (spool_) throw std::logic_error("ProfileTable::text: the rows are in the spool file");
+  return text_;
+}
+
+void ProfileTable::spool_pending() {
+  if (!spool_ || text_.empty()) return;
+  if (std::fwrite(text_.data(), 1, text_.size(), spool_) != text_.size() || std::fflush(spool_) != 0) {
+    throw std::runtime_error(fmt::format("{}: write failed ({})", spool_path_.string(),
+                                         std::strerror(errno)));
+  }
+  text_.clear();  // (its capacity is kept: one output time's rows)
+}
+
+void ProfileTable::publish(const std::filesystem::path& path) {
+  if (!spool_) {
+    write_atomic(path, text_);
+    return;
+  }
+  spool_pending();
+  const std::filesystem::path tmp = temporary_for(path);
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp.string()));
+  // The spool copied in blocks of 1 MiB (its rows are complete: append spools whole times).
+  std::vector<char> block(1 << 20);
+  bool ok = std::fseek(spool_, 0, SEEK_SET) == 0;
+  while (ok) {
+    const std::size_t n = std::fread(block.data(), 1, block.size(), spool_);
+    if (n > 0 && std::fwrite(block.data(), 1, n, f) != n) ok = false;
+    if (n < block.size()) {
+      ok = ok && !std::ferror(spool_);
+      break;
+    }
+  }
+  ok = std::fseek(spool_, 0, SEEK_END) == 0 && ok;
+  sync_and_rename(f, tmp, path, ok);
+}
 
 std::string csv_field(const std::string& text) {
   if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
@@ -74,6 +140,7 @@ void ProfileTable::append(double t, const std::vector<ProfilePoint>& points,
     text_ += fmt::format("{},{},{},{},{},{},{}\n", time, b, p.X, p.x, num(p.velocity),
                          num(p.stress), num(p.density));
   }
+  spool_pending();
 }
 
 }  // namespace fctlab

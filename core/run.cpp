@@ -448,8 +448,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       // its first output time must not leave another run's profiles beside its summary.
       for (const char* f : {"profiles.csv", "exact.csv", "summary.json"})
         std::filesystem::remove(options.out_dir / f);
-      remove_stale_temporaries(options.out_dir,
-                               {"profiles.csv", "exact.csv", "summary.json", "resolved.yaml"});
+      remove_stale_temporaries(options.out_dir, {"profiles.csv", "exact.csv", "summary.json",
+                                                 "resolved.yaml", "profiles.spool"});
     } catch (const std::filesystem::filesystem_error& e) {
       throw std::runtime_error(fmt::format("output folder '{}' (--out): {}",
                                            options.out_dir.string(), e.code().message()));
@@ -477,7 +477,10 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
           ? "every explicit method has its own stable Courant number on each discretisation "
             "(studies/stability.yaml measures them)"
           : "an implicit method is stable at large steps but not necessarily accurate there"));
-  ProfileTable table;
+  // The rows go to a spool file as each output time is done (output.hpp), none when the run
+  // writes no files.
+  std::optional<ProfileTable> table;
+  if (write) table.emplace(options.out_dir / fmt::format(".profiles.spool.tmp.{}", ::getpid()));
   std::string exact_text = "time,field,X,value\n";
   // SIGINT, SIGTERM and SIGHUP (the terminal closed) end the run after the current step, its
   // finished files kept. A watchdog's request of an earlier run is forgotten, a signal that
@@ -501,7 +504,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   const auto write_outputs = [&] {
     if (!write || !unwritten) return;
     const auto w0 = Clock::now();
-    write_atomic(options.out_dir / "profiles.csv", table.text());
+    table->publish(options.out_dir / "profiles.csv");
     if (sim.exact) write_atomic(options.out_dir / "exact.csv", exact_text);  // (so far)
     last_write_end = Clock::now();
     last_write_cost = std::chrono::duration<double>(last_write_end - w0).count();
@@ -517,7 +520,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       if (!is_output) continue;
       const auto out_start = Clock::now();
       const auto prof = d.profile(integ.state());
-      table.append(T, prof, body_names);
+      if (table) table->append(T, prof, body_names);
       if (exact.exact) {
         try {
           std::vector<FieldError> errors;

@@ -2,8 +2,11 @@
 // output files, reproducibility from resolved.yaml, and interruption.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -799,4 +802,42 @@ method:
                            "' --quiet --set method.integrator.name=leapfrog --set "
                            "method.integrator.cfl=0.5 --out '" + out.string() + "'");
   EXPECT_EQ(ok.status, 0) << ok.err;
+}
+
+// A run's memory does not grow with its output: profiles.csv's rows go to a spool file as each
+// output time is done (core/output.hpp). They had been held in memory for the whole run, 133
+// bytes per row, so that 1e5 FD cells at 100 output times took 2.7 GB and at 1000 more than
+// the machine (an outside sweep, 2026-12-18). Peak resident memory (getrusage of the child)
+// of one output time against 100 of them, 24,000 profile rows each (38 against 326 MB before).
+TEST(Cli, MemoryDoesNotGrowWithTheNumberOfOutputTimes) {
+  const auto peak_kb = [](const std::string& name, int outputs, long& rows) {
+    std::string scene = kSmall;
+    scene.replace(scene.find("spacing: 1e-3"), 13, "spacing: 1e-5");  // 12,000 FD cells
+    std::string times;
+    for (int k = 1; k <= outputs; ++k) times += (k > 1 ? ", " : "") + fmt_time(2e-8 * k / outputs);
+    scene.replace(scene.find("times: [10e-6, 28e-6]"), 21, "times: [" + times + "]");
+    scene += "end_time: 2e-8\n";
+    const auto file = write_file(name + ".yaml", scene);
+    const fs::path out = scratch(name);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::execl(FCTLAB_EXE, FCTLAB_EXE, "run", file.c_str(), "--quiet", "--out", out.c_str(),
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    int status = 0;
+    struct rusage usage {};
+    EXPECT_EQ(::wait4(pid, &status, 0, &usage), pid);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << name;
+    const std::string prof = slurp(out / "profiles.csv");
+    rows = static_cast<long>(std::count(prof.begin(), prof.end(), '\n')) - 1;
+    fs::remove_all(out);
+    return usage.ru_maxrss;  // kB
+  };
+  long rows_one = 0, rows_many = 0;
+  const long one = peak_kb("one_output", 1, rows_one);
+  const long many = peak_kb("many_outputs", 100, rows_many);
+  EXPECT_EQ(rows_many, 100 * rows_one);  // every output time's rows written
+  EXPECT_GT(rows_one, 20000);
+  EXPECT_LT(many, one + 50 * 1024) << one << " kB for one output time, " << many << " for 100";
 }

@@ -109,3 +109,31 @@ TEST(Output, ProfileTableWritesTheTimeExactlyAndQuotesNames) {
   EXPECT_EQ(csv_field("a\nb"), "\"a\nb\"");
   EXPECT_EQ(csv_field("steel"), "steel");
 }
+
+// A table with a spool file writes its rows there as they come and publishes exactly the text
+// the in-memory table holds; its spool goes with it.
+TEST(Output, ASpooledProfileTablePublishesTheSameRows) {
+  const fs::path dir = fs::temp_directory_path() / ("fctlab_spool_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  ProfileTable memory;
+  {
+    ProfileTable spooled(dir / ".spool");
+    EXPECT_THROW(spooled.text(), std::logic_error);
+    ProfilePoint p;
+    for (int k = 0; k < 3; ++k) {
+      p.X = 0.25 * k;
+      p.x = p.X + 1e-6;
+      p.velocity = k;
+      const std::vector<ProfilePoint> rows(1000, p);
+      memory.append(1e-6 * k, rows, {"a"});
+      spooled.append(1e-6 * k, rows, {"a"});
+      spooled.publish(dir / "profiles.csv");  // the rows so far, each time
+      std::ifstream in(dir / "profiles.csv", std::ios::binary);
+      const std::string got(std::istreambuf_iterator<char>(in), {});
+      EXPECT_EQ(got, memory.text()) << "after output time " << k;
+    }
+    EXPECT_TRUE(fs::exists(dir / ".spool"));
+  }
+  EXPECT_FALSE(fs::exists(dir / ".spool"));
+  fs::remove_all(dir);
+}
