@@ -35,7 +35,8 @@ void write_atomic(const std::filesystem::path& path, const std::string& content)
   const std::filesystem::path tmp = temporary_for(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp.string()));
-  sync_and_rename(f, tmp, path, std::fwrite(content.data(), 1, content.size(), f) == content.size());
+  sync_and_rename(f, tmp, path,
+                  std::fwrite(content.data(), 1, content.size(), f) == content.size());
 }
 
 void remove_stale_temporaries(const std::filesystem::path& dir,
@@ -57,13 +58,13 @@ void remove_stale_temporaries(const std::filesystem::path& dir,
   }
 }
 
-
 ProfileTable::ProfileTable() : text_(kProfileHeader) {}
 
 ProfileTable::ProfileTable(std::filesystem::path spool)
     : text_(kProfileHeader), spool_path_(std::move(spool)) {
   spool_ = std::fopen(spool_path_.c_str(), "w+b");
-  if (!spool_) throw std::runtime_error(fmt::format("{}: cannot open for writing", spool_path_.string()));
+  if (!spool_)
+    throw std::runtime_error(fmt::format("{}: cannot open for writing", spool_path_.string()));
   spool_pending();
 }
 
@@ -81,9 +82,10 @@ const std::string& ProfileTable::text() const {
 
 void ProfileTable::spool_pending() {
   if (!spool_ || text_.empty()) return;
-  if (std::fwrite(text_.data(), 1, text_.size(), spool_) != text_.size() || std::fflush(spool_) != 0) {
-    throw std::runtime_error(fmt::format("{}: write failed ({})", spool_path_.string(),
-                                         std::strerror(errno)));
+  if (std::fwrite(text_.data(), 1, text_.size(), spool_) != text_.size() ||
+      std::fflush(spool_) != 0) {
+    throw std::runtime_error(
+        fmt::format("{}: write failed ({})", spool_path_.string(), std::strerror(errno)));
   }
   text_.clear();  // (its capacity is kept: one output time's rows)
 }
@@ -139,6 +141,8 @@ void ProfileTable::append(double t, const std::vector<ProfilePoint>& points,
     // merged neighbours and wrote x = X; found by fuzzing). The fields keep 10 digits.
     text_ += fmt::format("{},{},{},{},{},{},{}\n", time, b, p.X, p.x, num(p.velocity),
                          num(p.stress), num(p.density));
+    // With a spool, in blocks of about 4 MB: an output time of 1e7 points is not held whole.
+    if (spool_ && text_.size() >= (std::size_t{4} << 20)) spool_pending();
   }
   spool_pending();
 }

@@ -49,7 +49,7 @@ class ProfileTable {
   void publish(const std::filesystem::path& path);
 
  private:
-  std::string text_;                 ///< every row (no spool), or the rows not yet spooled
+  std::string text_;  ///< every row (no spool), or the rows not yet spooled
   std::filesystem::path spool_path_;
   std::FILE* spool_ = nullptr;
   void spool_pending();

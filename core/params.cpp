@@ -325,7 +325,8 @@ std::vector<Params> Params::list(const std::string& key, const std::string& doc,
   if (!n.IsSequence()) fail(key, fmt::format("expected a list, got {}", describe(n)));
   // A required list that is empty is as missing as an absent one (`scenes: []` in a study had
   // failed later with an empty reason: an outside sweep of study files, 2026-12-18).
-  if (required && n.size() == 0) fail(key, fmt::format("an empty list; expected at least one item ({})", doc));
+  if (required && n.size() == 0)
+    fail(key, fmt::format("an empty list; expected at least one item ({})", doc));
   out_[key] = YAML::Node(YAML::NodeType::Sequence);
   YAML::Node seq = out_[key];
   for (std::size_t i = 0; i < n.size(); ++i) {
@@ -552,19 +553,22 @@ void apply_override(YAML::Node root, const Override& o, ParamContext& ctx) {
   const std::string& from = o.origin;  // "--set", "--study-set", or a study file's line
   const auto eq = item.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw InputError(fmt::format("{} '{}': expected PATH=VALUE, e.g. method.spacing=1e-4", from, item));
+    throw InputError(
+        fmt::format("{} '{}': expected PATH=VALUE, e.g. method.spacing=1e-4", from, item));
   }
   if (const std::size_t at = invalid_utf8_at(item); at != std::string::npos) {
-    throw InputError(fmt::format("{}: byte {} of the argument (0x{:02X}) is not UTF-8; "
-                                 "expected UTF-8 text",
-                                 from, at + 1, static_cast<unsigned char>(item[at])));
+    throw InputError(
+        fmt::format("{}: byte {} of the argument (0x{:02X}) is not UTF-8; "
+                    "expected UTF-8 text",
+                    from, at + 1, static_cast<unsigned char>(item[at])));
   }
   const std::string path = item.substr(0, eq);
   const std::string value = item.substr(eq + 1);
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string p; std::getline(ss, p, '.');) {
-    if (p.empty()) throw InputError(fmt::format("{} '{}': empty component in key path", from, item));
+    if (p.empty())
+      throw InputError(fmt::format("{} '{}': empty component in key path", from, item));
     parts.push_back(p);
   }
   YAML::Node parsed;
@@ -587,7 +591,8 @@ void apply_override(YAML::Node root, const Override& o, ParamContext& ctx) {
       std::size_t idx = 0;
       auto [ptr, ec] = std::from_chars(p.data(), p.data() + p.size(), idx);
       if (ec != std::errc() || ptr != p.data() + p.size() || idx >= cur.size()) {
-        throw InputError(fmt::format("{} '{}': {} is a list of {} items; '{}' is not an index", from, item, sofar.substr(0, sofar.size() - p.size() - 1),
+        throw InputError(fmt::format("{} '{}': {} is a list of {} items; '{}' is not an index",
+                                     from, item, sofar.substr(0, sofar.size() - p.size() - 1),
                                      cur.size(), p));
       }
       if (last) {

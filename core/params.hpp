@@ -33,7 +33,7 @@ struct ParamDoc {
 /// key that asked for it (an outside sweep of study files, 2026-12-18: a study's own `set`
 /// items were reported as "(--set)", with no line).
 struct Override {
-  std::string text;            ///< PATH=VALUE
+  std::string text;  ///< PATH=VALUE
   std::string origin = "--set";
   Override(std::string t) : text(std::move(t)) {}  // NOLINT: a text is an override from --set
   Override(const char* t) : text(t) {}             // NOLINT
@@ -45,8 +45,8 @@ struct Override {
 struct OverrideList {
   std::vector<Override> items;
   OverrideList() = default;
-  OverrideList(std::initializer_list<Override> l) : items(l) {}              // NOLINT
-  OverrideList(const std::vector<Override>& v) : items(v) {}                 // NOLINT
+  OverrideList(std::initializer_list<Override> l) : items(l) {}                   // NOLINT
+  OverrideList(const std::vector<Override>& v) : items(v) {}                      // NOLINT
   OverrideList(const std::vector<std::string>& v) : items(v.begin(), v.end()) {}  // NOLINT
 };
 

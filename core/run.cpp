@@ -375,9 +375,13 @@ Simulation build_simulation(SceneFile file) {
   Scene& s = sim.file.scene;
   const auto& dentry =
       discretisations().at(s.method.discretisation, sim.file.method.where("discretisation"));
-  sim.discretisation = dentry.make(s, sim.file.method);
+  // The integrator first (it allocates nothing until init): an implicit one's Newton-Krylov
+  // vectors set how many points fit, checked before the discretisation allocates its own.
   const auto& ientry = integrators().at(s.method.integrator.name, sim.file.integrator.where("name"));
   sim.integrator = ientry.make(sim.file.integrator, s.method.integrator.cfl);
+  if (!sim.integrator->properties().is_explicit)
+    check_memory_fits(s, sim.file.method, kBytesPerPointImplicit, "an implicit run");
+  sim.discretisation = dentry.make(s, sim.file.method);
   for (auto& w : sim.discretisation->integrator_warnings(*sim.integrator, s.method.integrator.cfl))
     sim.file.root.context()->warnings.push_back(std::move(w));
   sim.file.finish();  // unknown keys anywhere are errors now

@@ -83,6 +83,24 @@ double Scene::velocity_scale() const {
   return hi - lo > 0 ? hi - lo : 1.0;
 }
 
+void check_memory_fits(const Scene& s, Params& method, double bytes_per_point,
+                       const std::string& what) {
+  // Resource guard: a spacing so fine that the run cannot fit in memory is an out-of-range
+  // value (exit 2), not an allocation failure later.
+  double points = 0;
+  for (const auto& b : s.bodies) points += b.length() / s.method.spacing;
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+                        static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+  const double max_points = (memory > 0 ? memory : 1e9) / bytes_per_point;
+  if (!(points <= max_points)) {
+    method.fail(
+        "spacing",
+        fmt::format("spacing {} m gives {:.3g} points: more than this machine's memory "
+                    "holds (about {:.3g} points at {:.0f} bytes each, the peak per point of {})",
+                    format_number(s.method.spacing), points, max_points, bytes_per_point, what));
+  }
+}
+
 SceneFile read_scene(Params root) {
   SceneFile f{Scene{}, root, root, root};
   Scene& s = f.scene;
@@ -231,21 +249,7 @@ SceneFile read_scene(Params root) {
                                     format_number(s.method.spacing), b.name, format_number(b.length())));
     }
   }
-  {
-    // Resource guard: a spacing so fine that the state cannot fit in memory is an
-    // out-of-range value (exit 2), not an allocation failure later. 512 bytes per point is a
-    // generous bound on what any discretisation and integrator here keep per point.
-    double points = 0;
-    for (const auto& b : s.bodies) points += b.length() / s.method.spacing;
-    const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
-                          static_cast<double>(::sysconf(_SC_PAGE_SIZE));
-    const double max_points = (memory > 0 ? memory : 1e9) / 512.0;
-    if (!(points <= max_points)) {
-      m.fail("spacing", fmt::format("spacing {} m gives {:.3g} points: more than this machine's "
-                                    "memory holds (about {:.3g} points at 512 bytes each)",
-                                    format_number(s.method.spacing), points, max_points));
-    }
-  }
+  check_memory_fits(s, m, kBytesPerPointExplicit, "an explicit run");
   Params ip = m.child("integrator", "time integrator: {name: NAME, cfl: C, ...}");
   f.integrator = ip;
   const auto pref = preferred_integrators().find(s.method.discretisation);

@@ -98,6 +98,21 @@ struct SceneFile {
 using MethodBlockCheck = std::function<void(const Scene&, Params& method)>;
 Registry<MethodBlockCheck>& method_block_checks();
 
+/// Peak resident memory per point of a run, bytes, measured (max RSS over 1e6 points, one
+/// output time, 2026-12-18; an outside sweep had found 600-780 B against the 512 B the guard
+/// had assumed): explicit integrators on FD / FV / SPH at h = 1.2 dx up to 680 B (the
+/// SUNDIALS and PETSc explicit adapters 570-630 on FD); implicit ones up to 1530 (ARKODE
+/// SDIRK on SPH). SPH adds about 180 B per unit of h/dx beyond 1.2 (its neighbour pairs).
+inline constexpr double kBytesPerPointExplicit = 768;
+inline constexpr double kBytesPerPointImplicit = 2048;
+inline constexpr double kBytesPerPointPerSphH = 320;  ///< per unit of h_over_dx above 1.2
+
+/// Refuses (Params::fail on method.spacing, status 2) a scene whose points at
+/// `bytes_per_point` would not fit in this machine's physical memory; `what` names the
+/// figure ("an explicit run").
+void check_memory_fits(const Scene& s, Params& method, double bytes_per_point,
+                       const std::string& what);
+
 /// Reads and validates the core of a scene. Throws InputError (exit status 2).
 SceneFile read_scene(Params root);
 SceneFile read_scene_file(const std::string& file, const OverrideList& overrides);

@@ -55,6 +55,12 @@ SphOptions SphOptions::read(const Scene& scene, Params& method) {
                                      "reach the neighbours at distance dx",
                                      format_number(o.h_over_dx)));
   }
+  if (o.h_over_dx > 1.2 && scene.method.discretisation == "sph") {
+    // More neighbour pairs per particle than the scene's guard assumed (core/scene.hpp).
+    check_memory_fits(scene, method,
+                      kBytesPerPointExplicit + kBytesPerPointPerSphH * (o.h_over_dx - 1.2),
+                      fmt::format("an SPH run at h_over_dx {}", format_number(o.h_over_dx)));
+  }
   const std::string form =
       sp.get_choice("form", "difference", {"difference", "symmetric"},
                     "momentum equation: difference = paper eq. 3, (1/rho_i) sum_j V_j (sigma_j "

@@ -69,8 +69,8 @@ int plot_profiles(const std::string& out, bool quiet) {
   return rc == 0 ? 0 : kExitOther;
 }
 
-int cmd_run(const std::string& scene, const OverrideList& sets, std::string out,
-            bool quiet, double progress_every, bool plot, bool timers) {
+int cmd_run(const std::string& scene, const OverrideList& sets, std::string out, bool quiet,
+            double progress_every, bool plot, bool timers) {
   // Signals are caught from the start (core/run.hpp): one during the set-up (a large scene's
   // takes seconds) ends the run "interrupted" at its first step, with its summary, where the
   // default action had ended the process with no message (an outside sweep, 2026-12-18).

@@ -94,7 +94,12 @@ class StabilityRunner {
  public:
   StabilityRunner(const StudyOptions& o, std::vector<Override> common, Test t, Bisection b,
                   double budget, Progress& progress)
-      : opt_(o), common_(std::move(common)), test_(t), bis_(b), budget_(budget), progress_(progress) {}
+      : opt_(o),
+        common_(std::move(common)),
+        test_(t),
+        bis_(b),
+        budget_(budget),
+        progress_(progress) {}
 
   bool interrupted() const { return interrupted_; }
 
@@ -105,7 +110,12 @@ class StabilityRunner {
     std::vector<Override> sets = join_sets({common_, c.sets});
     if (!c.sweep_key.empty() && c.sweep_key != "transits")
       sets.emplace_back(c.sweep_key + "=" + value, c.sweep_at);
-    sets = join_sets({sets, m.sets, more, {chosen("method.integrator.cfl=" + format_number(cfl), "the Courant number under test")}, opt_.extra_sets});
+    sets = join_sets(
+        {sets,
+         m.sets,
+         more,
+         {chosen("method.integrator.cfl=" + format_number(cfl), "the Courant number under test")},
+         opt_.extra_sets});
     const SceneFile sf = read_scene_file(c.scene.string(), sets);
     const double T = transits * transit_time(sf.scene);
     sets.push_back(chosen("end_time=" + format_number(T), "the run length"));
@@ -244,7 +254,7 @@ class StabilityRunner {
     }
     const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
                           static_cast<double>(::sysconf(_SC_PAGE_SIZE));
-    const double max_points = (memory > 0 ? memory : 1e9) / 512.0;  // core/scene.cpp's guard
+    const double max_points = (memory > 0 ? memory : 1e9) / kBytesPerPointExplicit;  // the guard
     const double length = s.reference_length();
     const double finest_accepted = length / max_points;
 
@@ -252,7 +262,8 @@ class StabilityRunner {
     {
       StabRow row = base_row(c, "coarsest", m);
       const double h = shortest / 4;
-      Trial t = trial(c, "", m, cfl, item + " coarsest", {chosen("method.spacing=" + format_number(h), "the spacing under test")});
+      Trial t = trial(c, "", m, cfl, item + " coarsest",
+                      {chosen("method.spacing=" + format_number(h), "the spacing under test")});
       row.cfl = cfl;
       row.rec = t.rec;
       row.rec.spacing = h;
@@ -269,10 +280,13 @@ class StabilityRunner {
       row.rec.spacing = h;
       row.runs = 1;
       try {
-        build_simulation(read_scene_file(c.scene.string(),
-                                         join_sets({common_, c.sets, m.sets,
-                                                    {chosen("method.spacing=" + format_number(h), "the spacing under test")},
-                                                    opt_.extra_sets})));
+        build_simulation(read_scene_file(
+            c.scene.string(),
+            join_sets({common_,
+                       c.sets,
+                       m.sets,
+                       {chosen("method.spacing=" + format_number(h), "the spacing under test")},
+                       opt_.extra_sets})));
         row.outcome = "accepted";
         row.message = "expected an out-of-range input error";
       } catch (const InputError& e) {
@@ -293,9 +307,12 @@ class StabilityRunner {
       progress_.update(fmt::format("{} finest h={}", item, format_number(h)));
       try {
         std::vector<Override> sets =
-            join_sets({common_, c.sets, m.sets,
+            join_sets({common_,
+                       c.sets,
+                       m.sets,
                        {chosen("method.spacing=" + format_number(h), "the spacing under test"),
-                        chosen("method.integrator.cfl=" + format_number(cfl), "the Courant number under test")},
+                        chosen("method.integrator.cfl=" + format_number(cfl),
+                               "the Courant number under test")},
                        opt_.extra_sets,
                        {chosen("end_time=" + format_number(T), "the run length"),
                         chosen("output.times=[" + format_number(T) + "]", "the run length")}});

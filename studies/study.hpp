@@ -38,7 +38,7 @@ struct StudyRow {
 /// How a study is run (the command line of `fctlab study`).
 struct StudyOptions {
   std::string out_dir;                  ///< empty: out/<study name>
-  std::vector<Override> extra_sets;  ///< --set: applied to every run, after the study's own
+  std::vector<Override> extra_sets;     ///< --set: applied to every run, after the study's own
   std::vector<Override> study_sets;  ///< --study-set (origin "--study-set"): the study file's keys
   bool quiet = false;                   ///< no progress display
 };

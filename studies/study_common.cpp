@@ -1,11 +1,10 @@
 #include "studies/study_common.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
-
-#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -534,8 +533,8 @@ void check_plot_script(Params& root, const fs::path& base, const std::string& pl
 int run_plot_script(const fs::path& script, const std::string& out_dir, bool quiet,
                     const char* written) {
   const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string shown = fmt::format("{} {} {}", shell_quote(py), shell_quote(script.string()),
-                                        shell_quote(out_dir));
+  const std::string shown =
+      fmt::format("{} {} {}", shell_quote(py), shell_quote(script.string()), shell_quote(out_dir));
   std::fflush(stdout);  // what this process printed comes before the script's lines
   // posix_spawn, not std::system: the script gets its own process group, so a Ctrl-C at the
   // terminal reaches fctlab alone (std::system's child took it too and printed Python's

@@ -390,7 +390,10 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
   create_output_folder(out_dir);
 
   auto sets_for = [&](const SceneSpec& sc, const MethodVariant& m, double h) {
-    return join_sets({common, sc.sets, m.sets, {{"method.spacing=" + format_number(h), spacings_at}},
+    return join_sets({common,
+                      sc.sets,
+                      m.sets,
+                      {{"method.spacing=" + format_number(h), spacings_at}},
                       options.extra_sets});
   };
 
@@ -401,7 +404,9 @@ int run_work_precision_study(Params& root, const std::string& file, const StudyO
       double end_time = 0;  // s
       try {
         end_time = read_scene_file(sc.file.string(),
-                                   join_sets({common, sc.sets, {{"method.spacing=" + format_number(h), spacings_at}},
+                                   join_sets({common,
+                                              sc.sets,
+                                              {{"method.spacing=" + format_number(h), spacings_at}},
                                               options.extra_sets}))
                        .scene.end_time;
       } catch (const InputError& e) {

@@ -1,7 +1,6 @@
 // End-to-end tests of the fctlab command line (CONTRACT.md): exit statuses, messages, the
 // output files, reproducibility from resolved.yaml, and interruption.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -840,4 +840,34 @@ TEST(Cli, MemoryDoesNotGrowWithTheNumberOfOutputTimes) {
   EXPECT_EQ(rows_many, 100 * rows_one);  // every output time's rows written
   EXPECT_GT(rows_one, 20000);
   EXPECT_LT(many, one + 50 * 1024) << one << " kB for one output time, " << many << " for 100";
+}
+
+// The memory guard counts what a run takes per point, measured (core/scene.hpp): 768 bytes
+// for an explicit run, 2048 for an implicit one (Newton-Krylov vectors), and more for SPH at a
+// larger h/dx (neighbour pairs). It had counted 512 for every run, while explicit ones took up
+// to 780 and implicit ones 1530 (an outside sweep, 2026-12-18): scenes that could not fit
+// passed `check`. Point counts between the explicit and the implicit bound are refused for an
+// implicit integrator only, and for SPH at h/dx = 4 (1664 bytes).
+TEST(Cli, TheMemoryGuardCountsWhatTheMethodTakesPerPoint) {
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+                        static_cast<double>(::sysconf(_SC_PAGE_SIZE));  // bytes
+  const auto scene = write_file("guard.yaml", kSmall);
+  const std::string spacing = fmt_time(0.12 / (memory / 1500));  // 1500 bytes per point fit
+  const Result implicit = fctlab("check '" + scene.string() + "' --set method.spacing=" + spacing +
+                                 " --set method.integrator.name=ARKODE_SDIRK_2_1_2"
+                                 " --set interfaces=bonded");
+  EXPECT_EQ(implicit.status, 2) << implicit.err;
+  EXPECT_NE(implicit.err.find("method.spacing"), std::string::npos) << implicit.err;
+  EXPECT_NE(implicit.err.find("at 2048 bytes each, the peak per point of an implicit run"),
+            std::string::npos) << implicit.err;
+  const Result sph = fctlab("check '" + scene.string() + "' --set method.spacing=" + spacing +
+                            " --set method.discretisation=sph --set method.sph.h_over_dx=4");
+  EXPECT_EQ(sph.status, 2) << sph.err;
+  EXPECT_NE(sph.err.find("of an SPH run at h_over_dx 4"), std::string::npos) << sph.err;
+  // Beyond the explicit bound every method is refused, before anything is allocated.
+  const Result fd = fctlab("check '" + scene.string() + "' --set method.spacing=" +
+                           fmt_time(0.12 / (memory / 700)));
+  EXPECT_EQ(fd.status, 2) << fd.err;
+  EXPECT_NE(fd.err.find("at 768 bytes each, the peak per point of an explicit run"),
+            std::string::npos) << fd.err;
 }

@@ -3,8 +3,6 @@
 // and its invariants hold (FCT removes most of pure SPH's overshoot). A bad study file is
 // status 2.
 #include <gtest/gtest.h>
-
-#include "study_files.hpp"
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -18,6 +16,8 @@
 #include <map>
 #include <sstream>
 #include <thread>
+
+#include "study_files.hpp"
 
 namespace fs = std::filesystem;
 
@@ -150,7 +150,8 @@ TEST(Study, RepeatedLabelsAreStatus2NamingTheKey) {
 // "(--set)" (an outside sweep of study files, 2026-12-18); --study-set errors say so; a missing
 // scene file, an empty list and an output folder onto a file are status 2 naming the key.
 TEST(Study, ErrorsOfTheStudysOwnOverridesNameItsLine) {
-  const fs::path dir = fs::temp_directory_path() / ("fctlab_study_lines_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("fctlab_study_lines_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string scene = std::string(FCTLAB_SOURCE_DIR) + "/studies/scenes/flyer_impact.yaml";
   const auto message = [&](const std::string& text, const std::string& args = "",
@@ -167,22 +168,32 @@ TEST(Study, ErrorsOfTheStudysOwnOverridesNameItsLine) {
   std::string m = message("study: x\nscene: " + scene +
                           "\nruns:\n  - {label: a}\n  - {label: b, set: [method.spacing=1e-3, "
                           "method.nosuch=1]}\n");
-  EXPECT_NE(m.find("/s.yaml:5: runs.1.set item 1): method.nosuch: unknown key"), std::string::npos) << m;
+  EXPECT_NE(m.find("/s.yaml:5: runs.1.set item 1): method.nosuch: unknown key"), std::string::npos)
+      << m;
   EXPECT_EQ(m.find("--set"), std::string::npos) << m;
   m = message("study: x\nscene: " + scene + "\nruns: [{label: a}]\n", "--set method.nosuch=1");
   EXPECT_NE(m.find("(--set): method.nosuch: unknown key"), std::string::npos) << m;
   m = message("study: x\nscene: " + scene + "\nruns: [{label: a}]\n", "--study-set nosuch=1");
   EXPECT_NE(m.find("s.yaml (--study-set): nosuch: unknown key"), std::string::npos) << m;
-  m = message("study: x\nkind: stability\ngrid: {discretisations: [fd], integrators: [leapfrog]}\n"
-              "cases:\n  - {label: c, scene: " + scene + ", mode: fixed, cfls: [0.5],\n"
-              "     sweep: {key: bodies.0.nosuch, values: [5]}}\n");
-  EXPECT_NE(m.find("/s.yaml:6: cases.0.sweep.key): bodies.0.nosuch: unknown key"), std::string::npos) << m;
-  m = message("study: x\nkind: work_precision\nspacings: [2e-3]\nscenes:\n  - {file: nosuch.yaml}\n"
-              "grid: {discretisations: [fd]}\n");
+  m = message(
+      "study: x\nkind: stability\ngrid: {discretisations: [fd], integrators: [leapfrog]}\n"
+      "cases:\n  - {label: c, scene: " +
+      scene +
+      ", mode: fixed, cfls: [0.5],\n"
+      "     sweep: {key: bodies.0.nosuch, values: [5]}}\n");
+  EXPECT_NE(m.find("/s.yaml:6: cases.0.sweep.key): bodies.0.nosuch: unknown key"),
+            std::string::npos)
+      << m;
+  m = message(
+      "study: x\nkind: work_precision\nspacings: [2e-3]\nscenes:\n  - {file: nosuch.yaml}\n"
+      "grid: {discretisations: [fd]}\n");
   EXPECT_NE(m.find("s.yaml:5: scenes.0.file: no such scene file"), std::string::npos) << m;
-  m = message("study: x\nkind: work_precision\nspacings: [2e-3]\nscenes: []\n"
-              "grid: {discretisations: [fd]}\n");
-  EXPECT_NE(m.find("s.yaml:4: scenes: an empty list; expected at least one item"), std::string::npos) << m;
+  m = message(
+      "study: x\nkind: work_precision\nspacings: [2e-3]\nscenes: []\n"
+      "grid: {discretisations: [fd]}\n");
+  EXPECT_NE(m.find("s.yaml:4: scenes: an empty list; expected at least one item"),
+            std::string::npos)
+      << m;
   std::ofstream(dir / "afile") << "";
   m = message("study: x\nscene: " + scene + "\nruns: [{label: a}]\n", "", "afile");
   EXPECT_NE(m.find("(--out): Not a directory; expected a folder"), std::string::npos) << m;
@@ -194,7 +205,8 @@ TEST(Study, ErrorsOfTheStudysOwnOverridesNameItsLine) {
 // stops the script with SIGTERM: before, under std::system, the script took the SIGINT too and
 // printed Python's KeyboardInterrupt traceback on stderr.
 TEST(Study, ACtrlCDuringThePlotScriptStopsItWithoutATraceback) {
-  const fs::path dir = fs::temp_directory_path() / ("fctlab_study_plotint_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("fctlab_study_plotint_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string scene = std::string(FCTLAB_SOURCE_DIR) + "/studies/scenes/flyer_impact.yaml";
   std::ofstream(dir / "slow.py") << "import os, sys, time\n"
@@ -204,11 +216,13 @@ TEST(Study, ACtrlCDuringThePlotScriptStopsItWithoutATraceback) {
                                 << "\nset: [method.spacing=2e-3, end_time=2e-6, output.times=2e-6]"
                                    "\nruns: [{label: a}]\nplot: slow.py\n";
   const fs::path out = dir / "out";
-  const std::string cmd = "exec '" + std::string(FCTLAB_EXE) + "' study '" + (dir / "s.yaml").string() +
-                          "' --quiet --out '" + out.string() + "' 2>'" + (dir / "err.txt").string() + "'";
+  const std::string cmd = "exec '" + std::string(FCTLAB_EXE) + "' study '" +
+                          (dir / "s.yaml").string() + "' --quiet --out '" + out.string() + "' 2>'" +
+                          (dir / "err.txt").string() + "'";
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);  // a group of its own, as a terminal's job
+  posix_spawnattr_setflags(&attr,
+                           POSIX_SPAWN_SETPGROUP);  // a group of its own, as a terminal's job
   posix_spawnattr_setpgroup(&attr, 0);
   std::string sh = "/bin/sh", c = "-c";
   char* argv[] = {sh.data(), c.data(), const_cast<char*>(cmd.c_str()), nullptr};
@@ -216,14 +230,16 @@ TEST(Study, ACtrlCDuringThePlotScriptStopsItWithoutATraceback) {
   ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, &attr, argv, environ), 0);
   posix_spawnattr_destroy(&attr);
   const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(out / "started") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+  while (!fs::exists(out / "started") &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(fs::exists(out / "started"));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the script is asleep
   ASSERT_EQ(::kill(-pid, SIGINT), 0);                           // Ctrl-C: the whole group
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1);
   EXPECT_LT(seconds, 30) << "the script was stopped, not waited for";

@@ -88,7 +88,7 @@ Simulation bar(long n, const std::string& discretisation, const std::vector<std:
   register_everything();
   const double length = 0.1, spacing = length / static_cast<double>(n);
   std::vector<Override> sets = {"method.discretisation=" + discretisation,
-                                   "method.spacing=" + format_number(spacing)};
+                                "method.spacing=" + format_number(spacing)};
   sets.insert(sets.end(), extra.begin(), extra.end());
   const std::string scene = R"(scene: bench
 materials: {steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}}
