@@ -144,14 +144,24 @@ std::string Params::key_path(const std::string& key) const {
 }
 
 std::string Params::where(const std::string& key) const {
-  const std::string kp = key_path(key);
   const YAML::Node found = key.empty() ? YAML::Node(YAML::NodeType::Undefined) : lookup(key);
   // A missing key points at its block. (A missing key's node is a yaml-cpp "zombie": it may
   // be tested with IsDefined() but neither assigned nor reset.)
-  const YAML::Node& n = found.IsDefined() ? found : in_;
+  return located(key_path(key), found.IsDefined() ? found : in_);
+}
+
+std::string Params::located(const std::string& kp, const YAML::Node& n) const {
   int line = -1;
   if (n.IsDefined() && !n.Mark().is_null()) line = n.Mark().line + 1;
-  const auto set = ctx_->overridden.find(kp);
+  // The override that set this key or a block holding it (`--set 'bodies.0={...}'`: its
+  // nodes' lines are those of the value's own text; they had been reported as the file's).
+  auto set = ctx_->overridden.end();
+  for (std::string p = kp; set == ctx_->overridden.end();) {
+    set = ctx_->overridden.find(p);
+    const auto dot = p.rfind('.');
+    if (dot == std::string::npos) break;
+    p.resize(dot);
+  }
   std::string loc = ctx_->file;
   if (set != ctx_->overridden.end()) {
     loc += " (" + set->second + ")";
@@ -334,10 +344,8 @@ std::vector<Params> Params::list(const std::string& key, const std::string& doc,
     YAML::Node item = cn[i];
     const std::string ip = key_path(key) + "." + std::to_string(i);
     if (!item.IsMap()) {
-      std::string loc = ctx_->file;
-      if (!item.Mark().is_null()) loc += fmt::format(":{}", item.Mark().line + 1);
-      throw InputError(fmt::format("{}: {}: expected a mapping of keys, got {}", loc, ip,
-                                   describe(item)));
+      throw InputError(
+          fmt::format("{}: expected a mapping of keys, got {}", located(ip, item), describe(item)));
     }
     Params c(item, ip, ctx_);
     seq.push_back(YAML::Node(YAML::NodeType::Map));

@@ -124,6 +124,9 @@ class Params {
   const std::shared_ptr<ParamContext>& context() const { return ctx_; }
 
  private:
+  /// "file:line: kp" for the node n at key path kp, or "file (origin): kp" when an override
+  /// set kp or a block holding it.
+  std::string located(const std::string& kp, const YAML::Node& n) const;
   YAML::Node in_;
   YAML::Node out_;
   std::string path_;

@@ -92,6 +92,14 @@ TEST(Scene, BadOverridesAreInputErrors) {
   EXPECT_NE(error_of(kGood, {"bodies.7.velocity=1"}).find("not an index"), std::string::npos);
   EXPECT_NE(error_of(kGood, {"bodies.0.velocity=fast"}).find("bodies.0.velocity"), std::string::npos);
   EXPECT_NE(error_of(kGood, {"bodies.0.velocity=fast"}).find("(--set)"), std::string::npos);
+  // A key inside a block given whole on the command line is the command line's too: its line
+  // is the value's own, and had been reported as the scene file's line 1 (an outside sweep).
+  for (const std::string& set : {std::string("bodies.0={name: x, material: steel, from: -0.02, "
+                                             "to: 0, colour: red}"),
+                                 std::string("bodies.0=5"), std::string("bodies=[5]")}) {
+    const std::string e = error_of(kGood, {set});
+    EXPECT_NE(e.find("test.yaml (--set): bodies.0"), std::string::npos) << set << ": " << e;
+  }
 }
 
 struct BadCase {
