@@ -554,6 +554,17 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     r.status = "interrupted";
     r.message = fmt::format("interrupted by a signal at t = {:.6e} s", integ.time());
     r.exit_status = kExitOther;
+  } catch (const std::bad_alloc&) {
+    // Ends the run like a failure, with its summary (it had been "std::bad_alloc" alone, no
+    // summary: an outside sweep under a memory limit). What was allocated for the step is
+    // released as the exception leaves it, so the summary can still be written.
+    r.status = "failed";
+    r.message = fmt::format("out of memory at t = {:.6e} s (the machine, or a limit on the "
+                            "process, has less free memory than {:.3g} points need at "
+                            "method.spacing {} m: expected a coarser spacing or fewer points)",
+                            integ.time(), s.reference_length() / s.method.spacing,
+                            format_number(s.method.spacing));
+    r.exit_status = kExitOther;
   } catch (...) {
     try {
       write_outputs();  // what the run finished, before the error goes on

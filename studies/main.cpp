@@ -241,6 +241,14 @@ int main(int argc, char** argv) {
   } catch (const NumericalError& e) {
     std::fprintf(stderr, "fctlab: numerical failure: %s\n", e.what());
     return kExitNumerical;
+  } catch (const std::bad_alloc&) {
+    // Before the run's stepping (building the scene's arrays): what the run loop says of its
+    // own (core/run.cpp), with the scene's file.
+    std::fprintf(stderr, "fctlab: error: %s: out of memory while setting up the run (the "
+                 "machine, or a limit on the process, has less free memory than the scene "
+                 "needs: expected a coarser method.spacing or fewer points)\n",
+                 (stu->parsed() ? study : scene).c_str());
+    return kExitOther;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fctlab: error: %s\n", e.what());
     return kExitOther;

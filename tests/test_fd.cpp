@@ -12,8 +12,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
+#include <new>
 #include <random>
 #include <span>
 #include <string>
@@ -1137,19 +1141,26 @@ TEST(FdCellCollapse, TheExtremeSpeedsOfTheStabilityStudyStillRun) {
 // The run loop's step-size-collapse guard (core/run.cpp, RunObserver::check_crawl): a run whose
 // steps have shrunk so far that the rest would need more than 1e9 of them is stopped. Here the
 // FD solver's stable step is scaled by 1e-6 (dt = 1e-14 s against 40 us to go).
-class TinyStep final : public Discretisation {
+/// A discretisation that misbehaves on request: its stable step collapses (tiny_steps), or
+/// its right-hand side runs out of memory from its bad_alloc_at-th call on.
+class Misbehaving final : public Discretisation {
  public:
-  explicit TinyStep(std::unique_ptr<Discretisation> d) : d_(std::move(d)) {}
+  Misbehaving(std::unique_ptr<Discretisation> d, bool tiny_steps, long bad_alloc_at = -1)
+      : d_(std::move(d)), tiny_steps_(tiny_steps), bad_alloc_at_(bad_alloc_at) {}
   std::string name() const override { return d_->name(); }
   std::size_t size() const override { return d_->size(); }
   std::vector<FieldRange> fields() const override { return d_->fields(); }
   FieldRange kick_range() const override { return d_->kick_range(); }
   void initial_state(std::span<double> y) const override { d_->initial_state(y); }
-  void rhs(double t, std::span<const double> y, std::span<double> dydt) override { d_->rhs(t, y, dydt); }
+  void rhs(double t, std::span<const double> y, std::span<double> dydt) override {
+    if (bad_alloc_at_ >= 0 && ++rhs_calls_ >= bad_alloc_at_) throw std::bad_alloc();
+    d_->rhs(t, y, dydt);
+  }
   /// The first estimate (run_simulation's step-budget test before the run) is the solver's;
-  /// every later one a millionth of it: the step collapses once the run is under way.
+  /// with tiny_steps every later one a millionth of it: the step collapses once the run is
+  /// under way.
   double max_stable_dt(std::span<const double> y) const override {
-    return (estimates_++ == 0 ? 1.0 : 1e-6) * d_->max_stable_dt(y);
+    return (estimates_++ == 0 || !tiny_steps_ ? 1.0 : 1e-6) * d_->max_stable_dt(y);
   }
   void post_step(double t, double dt, std::span<const double> y_old, std::span<double> y_new) override {
     d_->post_step(t, dt, y_old, y_new);
@@ -1162,19 +1173,44 @@ class TinyStep final : public Discretisation {
 
  private:
   std::unique_ptr<Discretisation> d_;
+  bool tiny_steps_;
+  long bad_alloc_at_, rhs_calls_ = 0;
   mutable int estimates_ = 0;
 };
 
 TEST(RunLoop, StepSizeCollapseEndsTheRun) {
   register_fd();
   Simulation sim = build_simulation(read_scene(load_scene_string(kFlyer, "test_fd.yaml", {})));
-  sim.discretisation = std::make_unique<TinyStep>(std::move(sim.discretisation));
+  sim.discretisation = std::make_unique<Misbehaving>(std::move(sim.discretisation), true);
   RunOptions options;
   options.quiet = true;
   const RunResult r = run_simulation(sim, options);
   EXPECT_EQ(r.exit_status, 3);
   EXPECT_NE(r.message.find("step size collapse"), std::string::npos) << r.message;
   EXPECT_LE(r.stats.steps, 3 * 4096);  // caught at the end of its second window
+}
+
+// Memory running out during the stepping ends the run as a failure with its summary and the
+// output times it finished (status 1, the contract's "anything else"); it had been the bare
+// message "std::bad_alloc" and no summary.json (an outside sweep, under ulimit -v).
+TEST(RunLoop, OutOfMemoryDuringTheRunIsAFailureWithItsSummary) {
+  register_fd();
+  Simulation sim = build_simulation(read_scene(load_scene_string(kFlyer, "test_fd.yaml", {})));
+  sim.discretisation = std::make_unique<Misbehaving>(std::move(sim.discretisation), false, 200);
+  RunOptions options;
+  options.quiet = true;
+  options.out_dir = std::filesystem::temp_directory_path() /
+                    ("fctlab_test_oom_" + std::to_string(::getpid()));
+  const RunResult r = run_simulation(sim, options);
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_EQ(r.exit_status, kExitOther);
+  EXPECT_NE(r.message.find("out of memory at t = "), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("method.spacing"), std::string::npos) << r.message;
+  std::ifstream in(options.out_dir / "summary.json");
+  const std::string summary(std::istreambuf_iterator<char>(in), {});
+  EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("out of memory"), std::string::npos) << summary;
+  std::filesystem::remove_all(options.out_dir);
 }
 
 TEST(RunLoop, ASignalBetweenRunsOfAStudyEndsTheNextRunAtItsFirstStep) {
