@@ -47,6 +47,15 @@ struct IntegratorStats {
   double last_dt = 0;
 };
 
+/// Thrown from inside a step when the run has been asked to stop (a signal, a watchdog:
+/// core/run.cpp): the run ends "interrupted" as it does between steps.
+struct StepInterrupted {};
+/// Throws StepInterrupted if the run has been asked to stop. The SUNDIALS and PETSc adapters
+/// call it before each right-hand side: a step of very many stages or Newton-Krylov
+/// iterations (`-ts_ssp_nstages 1000000000`) had kept SIGINT and SIGTERM waiting for its end
+/// (an outside sweep, 2026-12-18: only SIGKILL stopped it). One atomic load.
+void throw_if_interrupted();
+
 /// Called after each accepted step; may throw (NumericalError, interruption) to stop the run.
 class StepObserver {
  public:

@@ -391,6 +391,14 @@ class PetscIntegrator final : public Integrator {
     } else if (type_ == "ssp") {
       PetscInt s = 0;
       if (TSSSPGetNumStages(ts_, &s) == 0) props_.stages = static_cast<int>(s);
+      // PETSc takes any count: 0 stages gave NaN, -5 an "instability", 1e9 a step that never
+      // ended (an outside sweep, 2026-12-18). An out-of-range value is bad input.
+      constexpr PetscInt kMaxSspStages = 1000;
+      if (s < 1 || s > kMaxSspStages) {
+        throw InputError(fmt::format("{}: -ts_ssp_nstages {} in '{}': expected a number of "
+                                     "stages from 1 to {}",
+                                     where_, s, options_, kMaxSspStages));
+      }
     }
   }
 
@@ -419,6 +427,7 @@ class PetscIntegrator final : public Integrator {
     const std::span<double> fs(f, y_.size());
     bool ok = true;
     try {
+      throw_if_interrupted();
       if (which == 0) {
         d_->rhs(t, us, fs);
       } else {

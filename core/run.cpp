@@ -30,7 +30,7 @@ extern "C" void on_signal(int) {
   g_interrupt.store(true);
 }
 
-struct Interrupted {};
+using Interrupted = StepInterrupted;  // (core/integrator.hpp)
 
 using Clock = std::chrono::steady_clock;
 
@@ -335,6 +335,10 @@ void create_output_folder(const std::filesystem::path& dir) {
 
 void request_interrupt() { g_interrupt.store(true); }
 
+void throw_if_interrupted() {
+  if (g_interrupt.load(std::memory_order_relaxed)) throw StepInterrupted{};
+}
+
 bool interrupt_signalled() { return g_signalled.load(); }
 
 InterruptScope::InterruptScope() {
@@ -444,6 +448,9 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   // run and left a resolved.yaml of the refused scene (a sweep of unseen scenes, 2026-12-18).
   std::optional<TimedDiscretisation> timed;
   if (options.timers) timed.emplace(d);
+  // (A request left from an earlier run must not stop the set-up's right-hand sides: the
+  // adapters check for one in each, core/integrator.hpp; the time loop below re-arms it.)
+  g_interrupt.store(false);
   integ.init(timed ? static_cast<Discretisation&>(*timed) : d, 0.0, y0);
   if (write) {
     create_output_folder(options.out_dir);

@@ -146,6 +146,7 @@ SundialsIntegrator& self_of(void* p) { return *static_cast<SundialsIntegrator*>(
 int SundialsIntegrator::rhs_full(double t, N_Vector y, N_Vector ydot, void* p) {
   auto& s = self_of(p);
   try {
+    throw_if_interrupted();
     s.d_->rhs(t, sundials::const_view(y), sundials::overwrite_view(ydot));
     return 0;
   } catch (...) {
@@ -157,6 +158,7 @@ int SundialsIntegrator::rhs_full(double t, N_Vector y, N_Vector ydot, void* p) {
 int SundialsIntegrator::rhs_nonstiff(double t, N_Vector y, N_Vector ydot, void* p) {
   auto& s = self_of(p);
   try {
+    throw_if_interrupted();
     s.d_->rhs_term(t, sundials::const_view(y), sundials::overwrite_view(ydot), Discretisation::Term::nonstiff);
     return 0;
   } catch (...) {
@@ -168,6 +170,7 @@ int SundialsIntegrator::rhs_nonstiff(double t, N_Vector y, N_Vector ydot, void* 
 int SundialsIntegrator::rhs_stiff(double t, N_Vector y, N_Vector ydot, void* p) {
   auto& s = self_of(p);
   try {
+    throw_if_interrupted();
     s.d_->rhs_term(t, sundials::const_view(y), sundials::overwrite_view(ydot), Discretisation::Term::stiff);
     return 0;
   } catch (...) {

@@ -1141,19 +1141,26 @@ TEST(FdCellCollapse, TheExtremeSpeedsOfTheStabilityStudyStillRun) {
 // The run loop's step-size-collapse guard (core/run.cpp, RunObserver::check_crawl): a run whose
 // steps have shrunk so far that the rest would need more than 1e9 of them is stopped. Here the
 // FD solver's stable step is scaled by 1e-6 (dt = 1e-14 s against 40 us to go).
-/// A discretisation that misbehaves on request: its stable step collapses (tiny_steps), or
-/// its right-hand side runs out of memory from its bad_alloc_at-th call on.
+/// A discretisation that misbehaves on request: its stable step collapses (tiny_steps), its
+/// right-hand side runs out of memory from its bad_alloc_at-th call on, or asks the run to
+/// stop at its interrupt_at-th call (as a signal would, in the middle of a step).
 class Misbehaving final : public Discretisation {
  public:
-  Misbehaving(std::unique_ptr<Discretisation> d, bool tiny_steps, long bad_alloc_at = -1)
-      : d_(std::move(d)), tiny_steps_(tiny_steps), bad_alloc_at_(bad_alloc_at) {}
+  Misbehaving(std::unique_ptr<Discretisation> d, bool tiny_steps, long bad_alloc_at = -1,
+              long interrupt_at = -1)
+      : d_(std::move(d)),
+        tiny_steps_(tiny_steps),
+        bad_alloc_at_(bad_alloc_at),
+        interrupt_at_(interrupt_at) {}
   std::string name() const override { return d_->name(); }
   std::size_t size() const override { return d_->size(); }
   std::vector<FieldRange> fields() const override { return d_->fields(); }
   FieldRange kick_range() const override { return d_->kick_range(); }
   void initial_state(std::span<double> y) const override { d_->initial_state(y); }
   void rhs(double t, std::span<const double> y, std::span<double> dydt) override {
-    if (bad_alloc_at_ >= 0 && ++rhs_calls_ >= bad_alloc_at_) throw std::bad_alloc();
+    ++rhs_calls_;
+    if (bad_alloc_at_ >= 0 && rhs_calls_ >= bad_alloc_at_) throw std::bad_alloc();
+    if (rhs_calls_ == interrupt_at_) request_interrupt();
     d_->rhs(t, y, dydt);
   }
   /// The first estimate (run_simulation's step-budget test before the run) is the solver's;
@@ -1174,7 +1181,7 @@ class Misbehaving final : public Discretisation {
  private:
   std::unique_ptr<Discretisation> d_;
   bool tiny_steps_;
-  long bad_alloc_at_, rhs_calls_ = 0;
+  long bad_alloc_at_, interrupt_at_, rhs_calls_ = 0;
   mutable int estimates_ = 0;
 };
 
@@ -1193,6 +1200,29 @@ TEST(RunLoop, StepSizeCollapseEndsTheRun) {
 // Memory running out during the stepping ends the run as a failure with its summary and the
 // output times it finished (status 1, the contract's "anything else"); it had been the bare
 // message "std::bad_alloc" and no summary.json (an outside sweep, under ulimit -v).
+// An interrupt in the middle of a step ends the run there under the SUNDIALS and PETSc
+// adapters (they check for one before each right-hand side, core/integrator.hpp): a step of
+// 1000 stages (PETSc's SSP) had run to its end first, and one of 1e9 stages kept SIGINT and
+// SIGTERM waiting for ever (an outside sweep, 2026-12-18).
+TEST(RunLoop, AnInterruptInTheMiddleOfAStepEndsTheRunThere) {
+  register_fd();
+  for (const std::string integrator :
+       {std::string("{name: petsc, options: '-ts_type ssp -ts_ssp_type rks2 -ts_ssp_nstages 1000'}"),
+        std::string("{name: ssprk3_sundials}")}) {
+    SCOPED_TRACE(integrator);
+    Simulation sim = build_simulation(read_scene(load_scene_string(
+        kFlyer, "test_fd.yaml", {"method.integrator=" + integrator})));
+    const long interrupt_at = 2 + static_cast<long>(sim.integrator->properties().stages) / 2;
+    sim.discretisation =
+        std::make_unique<Misbehaving>(std::move(sim.discretisation), false, -1, interrupt_at);
+    RunOptions options;
+    options.quiet = true;
+    const RunResult r = run_simulation(sim, options);
+    EXPECT_EQ(r.status, "interrupted") << r.message;
+    EXPECT_EQ(r.stats.steps, 0);  // within the first step
+  }
+}
+
 TEST(RunLoop, OutOfMemoryDuringTheRunIsAFailureWithItsSummary) {
   register_fd();
   Simulation sim = build_simulation(read_scene(load_scene_string(kFlyer, "test_fd.yaml", {})));

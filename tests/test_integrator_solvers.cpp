@@ -295,7 +295,13 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
       {"-ts_type rk 4", "the word '4' of", "-ts_type already has the value 'rk'"},
       {"-ts_type rk ts_rk_type 5dp", "the word 'ts_rk_type' of", "is no option"},
       {"hello world", "the word 'hello' of", "before any option"},
-      {"-ts_type rk --ts_rk_type 5dp", "option '--ts_rk_type' of", "two dashes"}};
+      {"-ts_type rk --ts_rk_type 5dp", "option '--ts_rk_type' of", "two dashes"},
+      // An SSP stage count PETSc takes but that makes no method: 0 stages had given NaN, -5
+      // an "instability" (status 3), 1e9 a step that never ended (an outside sweep).
+      {"-ts_type ssp -ts_ssp_nstages 0", "-ts_ssp_nstages 0 in", "from 1 to 1000"},
+      {"-ts_type ssp -ts_ssp_nstages -5", "-ts_ssp_nstages -5 in", "from 1 to 1000"},
+      {"-ts_type ssp -ts_ssp_nstages 1000000000", "-ts_ssp_nstages 1000000000 in",
+       "from 1 to 1000"}};
   for (const auto& [bad, named, why] : refused) {
     SCOPED_TRACE(bad);
     try {
