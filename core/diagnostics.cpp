@@ -94,6 +94,11 @@ FieldError measure_error(const std::vector<ProfilePoint>& profile, const ExactSo
     }
   }
   if (!(J > kNoJump * scale)) biggest = nullptr;  // round-off: no front to measure
+  // The field's largest jump over the reference length includes those across interfaces
+  // (CONTRACT.md: "a fraction of the largest jump in that field"): a light flyer rebounding
+  // at -50 m/s off a heavy target, whose only front inside a body was its 0.005 m/s pulse,
+  // had read an undershoot of 3523 for ringing of 18 m/s (an outside sweep, 2026-12-18).
+  J = std::max(J, exact.largest_interface_jump(f, t));
   if (!(J > 0)) J = emax - emin;
   // A field uniform at t but for round-off (waves that cancel in a bonded bar): the scene's
   // scale instead (a sweep of unseen scenes, 2026-12-18: overshoot 1.8e15, the round-off J).

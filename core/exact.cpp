@@ -497,6 +497,17 @@ std::vector<Jump> ExactSolution::jumps(Field f, double t) const {
   return out;
 }
 
+double ExactSolution::largest_interface_jump(Field f, double t) const {
+  impl_->extend_to(t);
+  double largest = 0;
+  for (int j = 0; j + 1 < static_cast<int>(impl_->bodies.size()); ++j) {
+    const Profile l = impl_->profile(j, f, t), r = impl_->profile(j + 1, f, t);
+    if (!l.value.empty() && !r.value.empty())
+      largest = std::max(largest, std::abs(r.value.front() - l.value.back()));
+  }
+  return largest;
+}
+
 std::pair<double, double> ExactSolution::range(Field f, double t) const {
   impl_->extend_to(t);
   double lo = kInf, hi = -kInf;

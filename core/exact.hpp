@@ -59,6 +59,11 @@ class ExactSolution {
   /// Every discontinuity of the field at time t (those with |jump| below 1e-12 of the
   /// largest are omitted), sorted by X.
   std::vector<Jump> jumps(Field f, double t) const;
+  /// The largest difference of the field across the interfaces of adjacent bodies at time t
+  /// (the end value of one against the start value of the next; 0 for one body): a jump of
+  /// the field over the reference length that jumps() leaves out (it lists fronts inside
+  /// bodies), e.g. a light flyer rebounding at -50 m/s from a target at rest.
+  double largest_interface_jump(Field f, double t) const;
   /// Minimum and maximum of the field over all bodies at time t.
   std::pair<double, double> range(Field f, double t) const;
   /// Total momentum (Pa s) and energy (J/m^2, kinetic + strain) per unit area at time t.

@@ -171,3 +171,34 @@ TEST(AllFinite, FindsEveryNonFiniteValueWhereverItIs) {
     }
   });
 }
+
+// A light flyer (1e-4 of steel's density and moduli: the same wave speed, 1e-4 of its
+// impedance) rebounds off a steel target at about -50 m/s; the only front inside a body is the
+// target's 0.005 m/s pulse. The largest jump of the velocity over the reference length is the
+// one across the open interface (-50 against 0), so an 18 m/s excursion in the flyer is an
+// undershoot of about 18/50; against the in-body pulse it had read 3600 (an outside sweep).
+TEST(Diagnostics, OvershootCountsTheJumpAcrossAnOpenInterface) {
+  Scene s;
+  s.name = "rebound";
+  s.materials.push_back({"light", std::make_shared<LinearElastic>(0.78, 22.25e6, 8.53e6)});
+  s.materials.push_back({"steel", std::make_shared<LinearElastic>(7800, 222.5e9, 85.3e9)});
+  s.bodies.push_back({"flyer", 0, -0.02, 0.0, 50.0});
+  s.bodies.push_back({"target", 1, 0.0, 0.10, 0.0});
+  const double t = 9e-6;  // after the release: the flyer has left at about -50 m/s
+  s.end_time = t;
+  s.output_times = {t};
+  s.method.spacing = 1e-3;
+  const ExactSolution ex(s);
+  const auto [lo, hi] = ex.range(Field::velocity, t);
+  ASSERT_LT(lo, -49.9);
+  ASSERT_LT(hi, 0.01);
+  double in_body = 0;
+  for (const auto& j : ex.jumps(Field::velocity, t)) in_body = std::max(in_body, std::abs(j.right - j.left));
+  ASSERT_LT(in_body, 0.02);
+  const double across = ex.largest_interface_jump(Field::velocity, t);
+  EXPECT_NEAR(across, -lo, 0.02);
+  auto p = exact_profile(s, ex, t, 1e-3);
+  p[3].velocity = lo - 18.0;
+  const FieldError e = measure_error(p, ex, Field::velocity, t, 1e-3, 50.0);
+  EXPECT_NEAR(e.undershoot, 18.0 / across, 1e-9);
+}
