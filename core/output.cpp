@@ -99,7 +99,7 @@ void ProfileTable::publish(const std::filesystem::path& path) {
   const std::filesystem::path tmp = temporary_for(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp.string()));
-  // The spool copied in blocks of 1 MiB (its rows are complete: append spools whole times).
+  // The spool copied in blocks of 1 MiB (it holds whole output times: publish follows append).
   std::vector<char> block(1 << 20);
   bool ok = std::fseek(spool_, 0, SEEK_SET) == 0;
   while (ok) {

@@ -114,12 +114,12 @@ class StabilityRunner {
         {sets,
          m.sets,
          more,
-         {chosen("method.integrator.cfl=" + format_number(cfl), "the Courant number under test")},
+         {chosen("method.integrator.cfl=" + format_number(cfl), "Courant number under test")},
          opt_.extra_sets});
     const SceneFile sf = read_scene_file(c.scene.string(), sets);
     const double T = transits * transit_time(sf.scene);
-    sets.push_back(chosen("end_time=" + format_number(T), "the run length"));
-    sets.push_back(chosen("output.times=[" + format_number(T) + "]", "the run length"));
+    sets.push_back(chosen("end_time=" + format_number(T), "run length"));
+    sets.push_back(chosen("output.times=[" + format_number(T) + "]", "run length"));
     return sets;
   }
 
@@ -263,7 +263,7 @@ class StabilityRunner {
       StabRow row = base_row(c, "coarsest", m);
       const double h = shortest / 4;
       Trial t = trial(c, "", m, cfl, item + " coarsest",
-                      {chosen("method.spacing=" + format_number(h), "the spacing under test")});
+                      {chosen("method.spacing=" + format_number(h), "spacing under test")});
       row.cfl = cfl;
       row.rec = t.rec;
       row.rec.spacing = h;
@@ -285,7 +285,7 @@ class StabilityRunner {
             join_sets({common_,
                        c.sets,
                        m.sets,
-                       {chosen("method.spacing=" + format_number(h), "the spacing under test")},
+                       {chosen("method.spacing=" + format_number(h), "spacing under test")},
                        opt_.extra_sets})));
         row.outcome = "accepted";
         row.message = "expected an out-of-range input error";
@@ -310,12 +310,12 @@ class StabilityRunner {
             join_sets({common_,
                        c.sets,
                        m.sets,
-                       {chosen("method.spacing=" + format_number(h), "the spacing under test"),
+                       {chosen("method.spacing=" + format_number(h), "spacing under test"),
                         chosen("method.integrator.cfl=" + format_number(cfl),
-                               "the Courant number under test")},
+                               "Courant number under test")},
                        opt_.extra_sets,
-                       {chosen("end_time=" + format_number(T), "the run length"),
-                        chosen("output.times=[" + format_number(T) + "]", "the run length")}});
+                       {chosen("end_time=" + format_number(T), "run length"),
+                        chosen("output.times=[" + format_number(T) + "]", "run length")}});
         Simulation sim = build_simulation(read_scene_file(c.scene.string(), sets));
         bool timed_out = false;
         RunResult r = run_with_budget(sim, RunOptions{"", true}, budget_, timed_out);
