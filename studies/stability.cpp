@@ -519,7 +519,12 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
     Params b = root.child("bisection", "start, min, max, tolerance, max_runs");
     bis.start = b.get_number("start", 0.5, 1e-6, 10, "first Courant number tried");
     bis.min = b.get_number("min", 0.02, 1e-6, 10, "smallest Courant number tried");
-    bis.max = b.get_number("max", 10, bis.min, 10, "largest Courant number tried (the scene allows 10)");
+    bis.max = b.get_number("max", 10, 1e-6, 10, "largest Courant number tried (the scene allows 10)");
+    // (Its own range, then the order: "expected a number in [10, 10]" for max 0.05 under min 10
+    // had said neither; an outside sweep of study files, 2026-12-18.)
+    if (bis.max < bis.min)
+      b.fail("max", fmt::format("{} is below min ({}); expected max >= min",
+                                format_number(bis.max), format_number(bis.min)));
     bis.tolerance = b.get_number("tolerance", 0.01, 1e-6, 10, "relative width of the final bracket");
     bis.max_runs = static_cast<int>(b.get_number("max_runs", 24, 1, 1000, "runs per bisection at most"));
   }
@@ -606,6 +611,20 @@ int run_stability_study(Params& root, const std::string& file, const StudyOption
     std::vector<std::string> reason(c.grid.size());
     const double cfl0 = c.cfls.empty() ? bis.start : c.cfls.front();
     for (std::size_t v = 0; v < c.sweep_values.size(); ++v) {
+      // A value the scene itself refuses (a wrong type, out of range) is bad input, whatever
+      // the method: it had been listed as "not applicable" to every method and the study
+      // ended with status 0 (an outside sweep of study files, 2026-12-18).
+      if (!c.sweep_key.empty() && c.sweep_key != "transits") {
+        try {
+          read_scene_file(c.scene.string(),
+                          join_sets({common, c.sets,
+                                     {Override(c.sweep_key + "=" + c.sweep_values[v], c.sweep_at)},
+                                     options.extra_sets}));
+        } catch (const InputError& e) {
+          throw InputError(fmt::format("{}: case '{}': sweep value '{}': {}", file, c.label,
+                                       c.sweep_values[v], e.what()));
+        }
+      }
       for (std::size_t k = 0; k < c.grid.size(); ++k) {
         try {
           if (c.mode == "spacing_limits") {

@@ -194,6 +194,17 @@ TEST(Study, ErrorsOfTheStudysOwnOverridesNameItsLine) {
   EXPECT_NE(m.find("s.yaml:4: scenes: an empty list; expected at least one item"),
             std::string::npos)
       << m;
+  // A sweep value the scene refuses is bad input (it was "not applicable" to every method and
+  // the study ended 0), and so is a bisection whose max is below its min.
+  m = message("study: x\nkind: stability\ngrid: {discretisations: [fd], integrators: [leapfrog]}\n"
+              "cases:\n  - {label: c, scene: " + scene + ", mode: fixed, cfls: [0.5],\n"
+              "     sweep: {key: bodies.0.velocity, values: [5, fast]}}\n");
+  EXPECT_NE(m.find("case 'c': sweep value 'fast'"), std::string::npos) << m;
+  EXPECT_NE(m.find("bodies.0.velocity: expected a number"), std::string::npos) << m;
+  m = message("study: x\nkind: stability\nbisection: {min: 10, max: 0.05}\n"
+              "grid: {discretisations: [fd], integrators: [leapfrog]}\n"
+              "cases:\n  - {label: c, scene: " + scene + "}\n");
+  EXPECT_NE(m.find("bisection.max: 0.05 is below min (10)"), std::string::npos) << m;
   std::ofstream(dir / "afile") << "";
   m = message("study: x\nscene: " + scene + "\nruns: [{label: a}]\n", "", "afile");
   EXPECT_NE(m.find("(--out): Not a directory; expected a folder"), std::string::npos) << m;
