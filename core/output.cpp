@@ -84,8 +84,8 @@ void ProfileTable::spool_pending() {
   if (!spool_ || text_.empty()) return;
   if (std::fwrite(text_.data(), 1, text_.size(), spool_) != text_.size() ||
       std::fflush(spool_) != 0) {
-    throw std::runtime_error(
-        fmt::format("{}: write failed ({})", spool_path_.string(), std::strerror(errno)));
+    throw std::runtime_error(fmt::format("{}: writing the rows of profiles.csv failed ({})",
+                                         spool_path_.string(), std::strerror(errno)));
   }
   text_.clear();  // (its capacity is kept: one output time's rows)
 }
