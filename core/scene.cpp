@@ -83,15 +83,19 @@ double Scene::velocity_scale() const {
   return hi - lo > 0 ? hi - lo : 1.0;
 }
 
+double max_points_in_memory(double bytes_per_point) {
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+                        static_cast<double>(::sysconf(_SC_PAGE_SIZE));  // bytes
+  return (memory > 0 ? memory : 1e9) / bytes_per_point;
+}
+
 void check_memory_fits(const Scene& s, Params& method, double bytes_per_point,
                        const std::string& what) {
   // Resource guard: a spacing so fine that the run cannot fit in memory is an out-of-range
   // value (exit 2), not an allocation failure later.
   double points = 0;
   for (const auto& b : s.bodies) points += b.length() / s.method.spacing;
-  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
-                        static_cast<double>(::sysconf(_SC_PAGE_SIZE));
-  const double max_points = (memory > 0 ? memory : 1e9) / bytes_per_point;
+  const double max_points = max_points_in_memory(bytes_per_point);
   if (!(points <= max_points)) {
     method.fail(
         "spacing",

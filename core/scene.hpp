@@ -107,6 +107,9 @@ inline constexpr double kBytesPerPointExplicit = 768;
 inline constexpr double kBytesPerPointImplicit = 2048;
 inline constexpr double kBytesPerPointPerSphH = 320;  ///< per unit of h_over_dx above 1.2
 
+/// This machine's physical memory over `bytes_per_point`: the most points that fit.
+double max_points_in_memory(double bytes_per_point);
+
 /// Refuses (Params::fail on method.spacing, status 2) a scene whose points at
 /// `bytes_per_point` would not fit in this machine's physical memory; `what` names the
 /// figure ("an explicit run").

@@ -252,9 +252,7 @@ class StabilityRunner {
       shortest = std::min(shortest, b.length());
       cmax = std::max(cmax, s.material_of(b).wave_speed());
     }
-    const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
-                          static_cast<double>(::sysconf(_SC_PAGE_SIZE));
-    const double max_points = (memory > 0 ? memory : 1e9) / kBytesPerPointExplicit;  // the guard
+    const double max_points = max_points_in_memory(kBytesPerPointExplicit);  // the guard
     const double length = s.reference_length();
     const double finest_accepted = length / max_points;
 

@@ -53,12 +53,12 @@ std::string not_applicable_section(
 /// absent. Errors say "expected a list of <list_of>" and "item i is not <item>".
 std::vector<std::string> read_text_list(Params& p, const std::string& key, const std::string& doc,
                                         const std::string& list_of, const std::string& item);
-/// A list of PATH=VALUE overrides at `key` (a text or a list of texts); empty when absent.
 /// The scene file named at `key` (relative to the study file's folder `base`); Params::fail
 /// when it is not a file, so that the message has the study file's line.
 std::filesystem::path scene_file_at(Params& p, const std::string& key,
                                     const std::filesystem::path& base);
 
+/// A list of PATH=VALUE overrides at `key` (a text or a list of texts); empty when absent.
 /// Each override's origin is the study file's line and key, "FILE:LINE: KEY item I".
 std::vector<Override> read_set_list(Params& p, const std::string& key);
 /// The override `text` asked for by item `item` of `key` in the study file p reads.
