@@ -101,6 +101,17 @@ class Discretisation {
     (void)t, (void)dt, (void)y, (void)y_old, (void)scratch, (void)part;
     return false;
   }
+  /// The leapfrog's whole step, both parts in one call: bitwise what
+  ///     update_part(t, dt_kick, y, y_old, scratch, Part::kick);
+  ///     update_part(t + dt, dt, y, y_old, scratch, Part::drift);
+  /// give (the drift reads the kicked velocities), in one sweep over the state where the
+  /// discretisation can (fd: each block of the grid kicked and drifted while in cache).
+  /// Returns false, having done nothing, where it has no such form (the default).
+  virtual bool update_step(double t, double dt_kick, double dt, std::span<double> y,
+                           std::span<double> y_old, std::span<double> scratch) {
+    (void)t, (void)dt_kick, (void)dt, (void)y, (void)y_old, (void)scratch;
+    return false;
+  }
   /// The largest step that is stable for forward-in-time schemes at Courant number 1, s.
   /// Integrators multiply it by their `cfl`.
   virtual double max_stable_dt(std::span<const double> y) const = 0;

@@ -258,6 +258,10 @@ class Leapfrog final : public FixedStepIntegrator {
     // A discretisation with a fused form makes each half itself (update_part: the same bits,
     // without writing dy/dt and reading it back).
     using Part = Discretisation::Part;
+    if (d_->update_step(t_, dt_kick, dt, y_, y_old_, f_)) {  // both halves in one sweep
+      ++stats_.rhs_evals;
+      return;
+    }
     if (!d_->update_part(t_, dt_kick, y_, y_old_, f_, Part::kick)) {
       d_->rhs_part(t_, y_, f_, Part::kick);
       update(kick_, dt_kick);

@@ -61,6 +61,14 @@ class TimedDiscretisation final : public Discretisation {
     ++times_.rhs.calls;
     return true;
   }
+  bool update_step(double t, double dt_kick, double dt, std::span<double> y,
+                   std::span<double> y_old, std::span<double> scratch) override {
+    const Clock::time_point start = Clock::now();
+    if (!d_.update_step(t, dt_kick, dt, y, y_old, scratch)) return false;
+    times_.rhs.seconds += std::chrono::duration<double>(Clock::now() - start).count();
+    times_.rhs.calls += 2;  // the kick and the drift
+    return true;
+  }
   double max_stable_dt(std::span<const double> y) const override {
     const Timer timer(times_.stable_step);
     return d_.max_stable_dt(y);

@@ -11,3 +11,10 @@ add_library(fctlab_fd
   register.cpp
 )
 target_link_libraries(fctlab_fd PUBLIC fctlab_limiters fctlab_core PRIVATE fctlab_warnings)
+# staggered_fd.cpp: GCC 12 splits the copy out of the leapfrog's update loops (v_old = v;
+# v += dt a) into a memcpy call before the loop (loop distribution), so that a block of
+# update_step read v twice and called memcpy twice per 512 nodes; kept whole, BM_StepFd at
+# N = 1e7 took 3.7-4.3 against 4.1-4.6 ns per cell (alternating runs, studies/bench/notes.md).
+# The arithmetic is the same either way.
+set_source_files_properties(staggered_fd.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-tree-loop-distribute-patterns)

@@ -75,6 +75,7 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   old_ = {fct_.has_value() || !grid_.held.empty(), fct_.has_value()};  // post_step's reads
   fused_kick_ = viscosity_ ? &StaggeredFd::kick_impl<true, true>
                            : &StaggeredFd::kick_impl<false, true>;
+  kick_drift_ = viscosity_ ? &StaggeredFd::kick_drift<true> : &StaggeredFd::kick_drift<false>;
   build_gather();
 }
 
@@ -125,6 +126,14 @@ void StaggeredFd::build_gather() {
       ++i;
     }
     node_runs_.push_back({b, i, static_cast<std::ptrdiff_t>(offset), coef});
+  }
+  // The fused kicks (kick_impl, kick_drift) kick the runs' nodes before the held ends' a = 0:
+  // a held node must be an edge node (it is: an end of the grid, one cell).
+  for (const HeldNode& h : grid_.held) {
+    if (std::none_of(edge_nodes_.begin(), edge_nodes_.end(),
+                     [&](const EdgeNode& e) { return e.node == h.node; })) {
+      throw std::logic_error(fmt::format("StaggeredFd: held node {} is not an edge node", h.node));
+    }
   }
 }
 
@@ -195,24 +204,65 @@ void StaggeredFd::kick(std::span<const double> y, std::span<double> dydt) {
   kick_impl<kViscous, false>(y, dydt, 0.0, nullptr, nullptr);
 }
 
-/// The kick (dv/dt into dydt), or with kFused the leapfrog's kick (update_part): the same
-/// accelerations, and each node's v_old = v, v = v + dt a with a taken from a register on
-/// the node runs (dydt then holds only the edge nodes' a, which the contact reads). The v
-/// that steps 1 and 3 read are all read before step 4 writes any: a v of an edge node
-/// changes only after every a is known, and the runs' a read stresses only.
-template <bool kViscous, bool kFused>
-void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, double dt,
-                            double* v_new, double* v_old) {
+namespace {
+
+/// The leapfrog's kick on nodes [i0, i1) of a node run (every node's cells i-1 and i of sr,
+/// mass 1/im): v_old = v where kept (vo not null), v = v + dt ((0 - sigma_l) + sigma_r) / m,
+/// m/s. Inlined into each instruction set's wrapper (simd::dispatch); the stresses, v and
+/// v_old are three disjoint ranges: restrict lets it vectorise.
+FCTLAB_SIMD_INLINE inline void kick_nodes(const double* __restrict sr, double im, double dt,
+                                          double* __restrict vn, double* __restrict vo,
+                                          std::size_t i0, std::size_t i1) {
+  if (vo) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      const double ai = ((0.0 - sr[i - 1]) + sr[i]) * im;  // as kick_impl's, m/s^2
+      vo[i] = vn[i];
+      vn[i] += dt * ai;  // the leapfrog's kick, m/s
+    }
+  } else {  // (v_old not kept: post_step does not read it)
+    for (std::size_t i = i0; i < i1; ++i) vn[i] += dt * (((0.0 - sr[i - 1]) + sr[i]) * im);
+  }
+}
+
+/// The leapfrog's drift of cells [j0, j1) of a cell run (cell j's nodes at vl[j], vl[j + 1],
+/// M/dX of every cell m_over_dX, Pa/m): s_old = s where kept (so not null), s = s + dt M
+/// (v_{j+1} - v_j) / dX, Pa, the expressions of StaggeredFd::drift.
+FCTLAB_SIMD_INLINE inline void drift_cells(const double* __restrict vl, double m_over_dX,
+                                           double dt, double* __restrict s,
+                                           double* __restrict so, std::size_t j0,
+                                           std::size_t j1) {
+  if (so) {
+    for (std::size_t j = j0; j < j1; ++j) {
+      const double dsdt = m_over_dX * (vl[j + 1] - vl[j]);  // as in drift, Pa/s
+      so[j] = s[j];
+      s[j] += dt * dsdt;  // Pa
+    }
+  } else {
+    for (std::size_t j = j0; j < j1; ++j) s[j] += dt * (m_over_dX * (vl[j + 1] - vl[j]));
+  }
+}
+
+/// x = x + dt v on nodes [i0, i1) (dx/dt = v, as drift copies it), m.
+FCTLAB_SIMD_INLINE inline void drift_nodes(const double* __restrict v, double dt,
+                                           double* __restrict x, std::size_t i0,
+                                           std::size_t i1) {
+  for (std::size_t i = i0; i < i1; ++i) x[i] += dt * v[i];
+}
+
+}  // namespace
+
+/// Step 1 of the kick: the stress each cell transmits, Pa: sigma, or with the artificial
+/// viscosity sigma - q (into a per-cell scratch, over the contiguous cell runs), from the
+/// state's x and v as they are.
+template <bool kViscous>
+const double* StaggeredFd::transmitted_stress(std::span<const double> y) {
   const std::size_t nn = grid_.nodes();
   const double* x = y.data();
   const double* v = y.data() + nn;
   const double* s = y.data() + 2 * nn;
-  double* a = dydt.data() + nn;
-  const double* inv_m = grid_.inv_mass.data();
-  // 1. The stress each cell transmits, Pa: sigma, or with the artificial viscosity sigma - q
-  //    (into a per-cell scratch, over the contiguous cell runs).
-  const double* sig = s;
-  if constexpr (kViscous) {
+  if constexpr (!kViscous) {
+    return s;
+  } else {
     const VnrViscosity visc = *viscosity_;
     const double* rho0 = grid_.cell_rho0.data();
     const double* dX = grid_.cell_dX.data();
@@ -226,15 +276,15 @@ void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, d
         se[j] = s[j] - visc.q(rho, c[j], vl[j + 1] - vl[j]);       // sigma - q, Pa
       }
     }
-    sig = se;
+    return se;
   }
-  // 2. Node forces, Pa: m_i dv_i/dt = sigma_{i+1/2} - sigma_{i-1/2} (rho0 dv/dt = dsigma/dX
-  //    lumped); a free end node has one cell only (traction free).
-  // Gathered per node: a_i = (0 - sigma_l) + sigma_r, a scatter's operations in its cell
-  // order (the left cell's term first, a missing cell's term left out), without its chain
-  // of stores and reloads of a[i + 1] through memory (one per cell; it bound the scatter
-  // loop). Edge nodes first, unscaled: the contact's resolve reads their forces (it reads
-  // the separable pairs' nodes only, which are edge nodes: one cell each).
+}
+
+/// Steps 2 (its edge nodes) and 3 of the kick: the edge nodes' forces, Pa, unscaled, into a,
+/// and the contact's resolve, which reads them (it reads the separable pairs' nodes only,
+/// which are edge nodes: one cell each).
+void StaggeredFd::edge_forces(const double* sig, std::span<const double> y, double* a) {
+  const std::size_t nn = grid_.nodes();
   for (const EdgeNode& e : edge_nodes_) {
     double f = 0.0;
     if (e.left_cell != kNoCell) f -= sig[e.left_cell];
@@ -242,47 +292,106 @@ void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, d
     a[e.node] = f;
   }
   if (!contact_.empty()) {  // 3. contact at separable interfaces (fd/contact.hpp (b))
-    contact_.resolve(std::span<const double>(x, nn), std::span<const double>(v, nn),
-                     std::span<const double>(a, nn));
+    contact_.resolve(y.subspan(0, nn), y.subspan(nn, nn), std::span<const double>(a, nn));
   }
-  // 4. Accelerations, m/s^2: the runs' forces scaled in the same loop.
-  for (const NodeRun& r : node_runs_) {
-    const double* sr = sig - r.offset;  // node i's right cell: sr[i]; left cell: sr[i - 1]
-    if constexpr (kFused) {
-      // (The stresses, v and v_old are three disjoint ranges: restrict lets it vectorise.)
-      const double* __restrict sr_ = sr;
-      const double im = r.coef;  // 1/m of the run's nodes
-      double* __restrict vn = v_new;
-      double* __restrict vo = v_old;
-      if (vo) {
-        simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-          for (std::size_t i = r.begin; i < r.end; ++i) {
-            const double ai = ((0.0 - sr_[i - 1]) + sr_[i]) * im;  // as below, m/s^2
-            vo[i] = vn[i];
-            vn[i] += dt * ai;  // the leapfrog's kick, m/s
-          }
-        });
-      } else {  // (v_old not kept: post_step does not read it)
-        simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-          for (std::size_t i = r.begin; i < r.end; ++i) {
-            vn[i] += dt * (((0.0 - sr_[i - 1]) + sr_[i]) * im);
-          }
-        });
-      }
-    } else {
-      const double im = r.coef;  // = inv_m[i] on the run (build_gather)
-      for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * im;
-    }
-  }
+}
+
+/// The kick's last steps on the edge nodes: their accelerations, m/s^2 (scaled, the
+/// contact's rule, held ends at 0), and with v_new their kick (v_old = v where kept).
+void StaggeredFd::edge_kicks(double* a, double dt, double* v_new, double* v_old) {
+  const std::size_t nn = grid_.nodes();
+  const double* inv_m = grid_.inv_mass.data();
   for (const EdgeNode& e : edge_nodes_) a[e.node] *= inv_m[e.node];
   if (!contact_.empty()) contact_.apply(std::span<double>(a, nn));
   for (const HeldNode& h : grid_.held) a[h.node] = 0.0;  // fixed / velocity ends
-  if constexpr (kFused) {
+  if (v_new) {
     for (const EdgeNode& e : edge_nodes_) {
       if (v_old) v_old[e.node] = v_new[e.node];
       v_new[e.node] += dt * a[e.node];
     }
   }
+}
+
+/// The kick (dv/dt into dydt), or with kFused the leapfrog's kick (update_part): the same
+/// accelerations, and each node's v_old = v, v = v + dt a with a taken from a register on
+/// the node runs (dydt then holds only the edge nodes' a, which the contact reads). The v
+/// that steps 1 and 3 read are all read before step 4 writes any: a v of an edge node
+/// changes only after every a is known, and the runs' a read stresses only.
+template <bool kViscous, bool kFused>
+void StaggeredFd::kick_impl(std::span<const double> y, std::span<double> dydt, double dt,
+                            double* v_new, double* v_old) {
+  double* a = dydt.data() + grid_.nodes();
+  const double* sig = transmitted_stress<kViscous>(y);  // 1.
+  // 2. Node forces, Pa: m_i dv_i/dt = sigma_{i+1/2} - sigma_{i-1/2} (rho0 dv/dt = dsigma/dX
+  //    lumped); a free end node has one cell only (traction free).
+  // Gathered per node: a_i = (0 - sigma_l) + sigma_r, a scatter's operations in its cell
+  // order (the left cell's term first, a missing cell's term left out), without its chain
+  // of stores and reloads of a[i + 1] through memory (one per cell; it bound the scatter
+  // loop). Edge nodes first, unscaled, then the contact (3., edge_forces).
+  edge_forces(sig, y, a);
+  // 4. Accelerations, m/s^2: the runs' forces scaled in the same loop.
+  for (const NodeRun& r : node_runs_) {
+    const double* sr = sig - r.offset;  // node i's right cell: sr[i]; left cell: sr[i - 1]
+    if constexpr (kFused) {
+      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+        kick_nodes(sr, r.coef, dt, v_new, v_old, r.begin, r.end);
+      });
+    } else {
+      const double im = r.coef;  // = inv_m[i] on the run (build_gather)
+      for (std::size_t i = r.begin; i < r.end; ++i) a[i] = ((0.0 - sr[i - 1]) + sr[i]) * im;
+    }
+  }
+  edge_kicks(a, dt, kFused ? v_new : nullptr, v_old);
+}
+
+/// The leapfrog's kick and drift in one sweep (update_step): the kick's steps 1-3 and the
+/// edge nodes' kicks first (they read the stresses and the state as on entry only), then the
+/// node runs' kicks, x and the cells' drift block by block of kStepBlock nodes, each block's
+/// kicked v, x, sigma and their old values in L1 while the drift reads them: a cell is
+/// drifted in the block of its right node, after both its nodes' kicks, which are the only
+/// readers of its stress. Every entry gets the operations of kick_impl<kViscous, true> and
+/// drift_update on the same operands: the same bits (FdOperator.FusedLeapfrogHalvesGive...).
+template <bool kViscous>
+void StaggeredFd::kick_drift(double dt_kick, double dt, std::span<double> y,
+                             std::span<double> y_old, std::span<double> scratch) {
+  const std::size_t nn = grid_.nodes();
+  double* x = y.data();
+  double* v = y.data() + nn;
+  double* s = y.data() + 2 * nn;
+  double* v_old = old_.velocity ? y_old.data() + nn : nullptr;  // nullptr: not kept
+  double* s_old = old_.stress ? y_old.data() + 2 * nn : nullptr;
+  double* a = scratch.data() + nn;
+  const double* sig = transmitted_stress<kViscous>(y);
+  edge_forces(sig, y, a);
+  edge_kicks(a, dt_kick, v, v_old);
+  const auto sz = [](std::ptrdiff_t i) { return static_cast<std::size_t>(i); };
+  simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+    std::size_t kn = 0, kc = 0;  // the first node run and cell run not yet done
+    const std::size_t n_runs = node_runs_.size(), c_runs = cell_runs_.size();
+    for (std::size_t p = 0; p < nn; p += kStepBlock) {
+      const std::size_t q = std::min(nn, p + kStepBlock);  // the block's nodes [p, q)
+      while (kn < n_runs && node_runs_[kn].end <= p) ++kn;
+      for (std::size_t k = kn; k < n_runs && node_runs_[k].begin < q; ++k) {
+        const NodeRun& r = node_runs_[k];
+        kick_nodes(sig - r.offset, r.coef, dt_kick, v, v_old, std::max(r.begin, p),
+                   std::min(r.end, q));
+      }
+      drift_nodes(v, dt, x, p, q);
+      // The cells whose right node j + offset + 1 is in [p, q).
+      const auto lo = static_cast<std::ptrdiff_t>(p), hi = static_cast<std::ptrdiff_t>(q);
+      while (kc < c_runs && sz(static_cast<std::ptrdiff_t>(cell_runs_[kc].end) +
+                               cell_runs_[kc].offset) < p) {
+        ++kc;
+      }
+      for (std::size_t k = kc; k < c_runs; ++k) {
+        const NodeRun& r = cell_runs_[k];
+        const auto b = static_cast<std::ptrdiff_t>(r.begin), e = static_cast<std::ptrdiff_t>(r.end);
+        if (b + r.offset + 1 >= hi) break;
+        const std::ptrdiff_t j0 = std::max(b, lo - r.offset - 1), j1 = std::min(e, hi - r.offset - 1);
+        if (j0 < j1) drift_cells(v + r.offset, r.coef, dt, s, s_old, sz(j0), sz(j1));
+      }
+    }
+  });
 }
 
 void StaggeredFd::drift(std::span<const double> y, std::span<double> dydt) const {
@@ -314,31 +423,15 @@ void StaggeredFd::rhs(double, std::span<const double> y, std::span<double> dydt)
 /// read it.
 void StaggeredFd::drift_update(double dt, std::span<double> y, std::span<double> y_old) const {
   const std::size_t nn = grid_.nodes();
-  double* __restrict x = y.data();
-  const double* __restrict v = y.data() + nn;
-  double* __restrict s = y.data() + 2 * nn;
-  double* __restrict s_old = y_old.data() + 2 * nn;
-  simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-    for (std::size_t i = 0; i < nn; ++i) x[i] += dt * v[i];  // m
-  });
+  double* x = y.data();
+  const double* v = y.data() + nn;
+  double* s = y.data() + 2 * nn;
+  double* s_old = old_.stress ? y_old.data() + 2 * nn : nullptr;
+  simd::dispatch([&]() FCTLAB_SIMD_INLINE { drift_nodes(v, dt, x, 0, nn); });
   for (const NodeRun& r : cell_runs_) {
-    const double* __restrict vl = v + r.offset;  // v of cell j's left node: vl[j]
-    const double m_over_dX = r.coef;             // M/dX of the run's cells, Pa/m
-    if (old_.stress) {
-      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-        for (std::size_t j = r.begin; j < r.end; ++j) {
-          const double dsdt = m_over_dX * (vl[j + 1] - vl[j]);  // as in drift, Pa/s
-          s_old[j] = s[j];
-          s[j] += dt * dsdt;  // Pa
-        }
-      });
-    } else {
-      simd::dispatch([&]() FCTLAB_SIMD_INLINE {
-        for (std::size_t j = r.begin; j < r.end; ++j) {
-          s[j] += dt * (m_over_dX * (vl[j + 1] - vl[j]));
-        }
-      });
-    }
+    simd::dispatch([&]() FCTLAB_SIMD_INLINE {
+      drift_cells(v + r.offset, r.coef, dt, s, s_old, r.begin, r.end);
+    });
   }
 }
 
@@ -352,6 +445,14 @@ bool StaggeredFd::update_part(double, double dt, std::span<double> y, std::span<
     drift_update(dt, y, y_old);
   }
   ++part_evals_;  // as rhs_part
+  count_evals();
+  return true;
+}
+
+bool StaggeredFd::update_step(double, double dt_kick, double dt, std::span<double> y,
+                              std::span<double> y_old, std::span<double> scratch) {
+  (this->*kick_drift_)(dt_kick, dt, y, y_old, scratch);
+  part_evals_ += 2;  // as update_part's kick and drift
   count_evals();
   return true;
 }

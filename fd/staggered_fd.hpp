@@ -79,6 +79,9 @@ class StaggeredFd final : public Discretisation {
   /// y_old gets only what post_step reads: v with FCT or a held end, sigma with FCT, never x.
   bool update_part(double t, double dt, std::span<double> y, std::span<double> y_old,
                    std::span<double> scratch, Part part) override;
+  /// Both in one sweep over the grid (kick_drift): the bits of the two update_part calls.
+  bool update_step(double t, double dt_kick, double dt, std::span<double> y,
+                   std::span<double> y_old, std::span<double> scratch) override;
   double max_stable_dt(std::span<const double> y) const override;
   /// IMEX / multirate split (core/discretisation.hpp): the stiff term is the von
   /// Neumann-Richtmyer viscosity's share of the node accelerations, defined as
@@ -185,6 +188,19 @@ class StaggeredFd final : public Discretisation {
   template <bool kViscous, bool kFused>
   void kick_impl(std::span<const double> y, std::span<double> dydt, double dt, double* v_new,
                  double* v_old);
+  template <bool kViscous>
+  const double* transmitted_stress(std::span<const double> y);
+  void edge_forces(const double* sig, std::span<const double> y, double* a);
+  void edge_kicks(double* a, double dt, double* v_new, double* v_old);
+  template <bool kViscous>
+  void kick_drift(double dt_kick, double dt, std::span<double> y, std::span<double> y_old,
+                  std::span<double> scratch);
+  /// kick_drift's blocks, nodes: about 5 x 4 KB of v, v_old, x, sigma, sigma_old per block,
+  /// within the 32-48 KB L1 of current x86 cores.
+  static constexpr std::size_t kStepBlock = 512;
+  /// update_step's kernel, chosen once (with or without viscosity).
+  void (StaggeredFd::*kick_drift_)(double, double, std::span<double>, std::span<double>,
+                                   std::span<double>) = nullptr;
   void drift(std::span<const double> y, std::span<double> dydt) const;
   void drift_update(double dt, std::span<double> y, std::span<double> y_old) const;
   void count_evals() { stats_.rhs_evals = full_evals_ + part_evals_ / 2; }

@@ -584,13 +584,19 @@ TEST(FdKick, GatherMatchesTheScatterOverCellsBitwise) {
 // The leapfrog's fused halves (update_part) against rhs_part followed by the leapfrog's own
 // update loop, bitwise, on every instruction set: the velocities of the kick range, then x
 // and sigma from the kicked state, every other entry left alone; y_old as the loop's where
-// post_step reads it (v with FCT or a held end, sigma with FCT) and untouched elsewhere.
+// post_step reads it (v with FCT or a held end, sigma with FCT) and untouched elsewhere; and
+// the whole step in one sweep (update_step) the two fused halves' bits.
 TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
   std::vector<std::vector<std::string>> cases = topologies();
   cases.push_back(
       {"method.stabilisation=[viscosity, fct]", "interfaces=bonded", "boundaries.left=fixed"});
   cases.push_back({"method.stabilisation=[fct]"});
   cases.push_back({"method.stabilisation=[fct]", "boundaries.right={velocity: 3}"});
+  // update_step's blocks of 512 nodes (StaggeredFd::kStepBlock): a grid of several, a
+  // separable interface at a block's end (the flyer's 512 cells), a bonded one just past it.
+  cases.push_back({"method.spacing=2.5e-5", "method.stabilisation=[fct]"});
+  cases.push_back({"bodies.0.from=-0.064", "method.stabilisation=[viscosity, fct]"});
+  cases.push_back({"bodies.0.from=-0.064125", "interfaces=bonded", "boundaries.left=fixed"});
   using Part = Discretisation::Part;
   const double sentinel = -7.25;  // y_old entries outside the part must keep it
   for (const auto& sets : cases) {
@@ -640,6 +646,20 @@ TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
       ASSERT_TRUE(r.d->update_part(t + dt, dt, got, got_old, scratch, Part::drift));
       EXPECT_EQ(differing(), 0) << "drift, " << simd::isa_name(isa) << ", sets: " << all;
       EXPECT_NE(std::memcmp(ref.data(), y.data(), n * sizeof(double)), 0);  // it moved
+      // The whole step in one sweep (update_step): the bits of the two halves just made
+      // (the kick over dt_kick, as the leapfrog's first kick after a step of another dt).
+      const double dt_kick = 0.75 * dt;
+      std::vector<double> two = y, two_old(n, sentinel), one = y, one_old(n, sentinel);
+      ASSERT_TRUE(r.d->update_part(t, dt_kick, two, two_old, scratch, Part::kick));
+      ASSERT_TRUE(r.d->update_part(t + dt, dt, two, two_old, scratch, Part::drift));
+      std::fill(scratch.begin(), scratch.end(), std::numeric_limits<double>::quiet_NaN());
+      ASSERT_TRUE(r.d->update_step(t, dt_kick, dt, one, one_old, scratch));
+      long d = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        d += std::memcmp(&one[i], &two[i], sizeof(double)) != 0;
+        d += std::memcmp(&one_old[i], &two_old[i], sizeof(double)) != 0;
+      }
+      EXPECT_EQ(d, 0) << "update_step, " << simd::isa_name(isa) << ", sets: " << all;
     });
   }
 }
