@@ -61,7 +61,11 @@ int SeparableContact::enforce(std::span<double> x, std::span<double> v) const {
   int changed = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const ContactPair& p = pairs_[k];
-    if (gap(k, x) > 0) continue;
+    // Touching (g = 0) and moving apart is not in contact (the contact rule, contact.hpp):
+    // under forward Euler, whose x moves with the step's old, equal v, a pair that separates
+    // in a step still touches at its end, and merging it glued the bodies for good.
+    const double g = gap(k, x);
+    if (g > 0 || (g == 0 && v[p.right_node] > v[p.left_node])) continue;
     double& xl = x[p.left_node];
     double& xr = x[p.right_node];
     double& vl = v[p.left_node];

@@ -38,9 +38,11 @@
 //         only its own cell (a free face), a_L = F_L / m_L, a_R = F_R / m_R, and then
 //         a_R - a_L = sigma_I (m_L + m_R) / (m_L m_R) > 0, so the gap opens.
 //       Pairs that are apart feel only their own cells (free faces).
-//   (c) post_step -> enforce(), after FCT: every pair with g <= 0 (a gap that closed during the
-//       step; a pair closed for the whole step FCT filters as one node, fct_chains in
-//       staggered_fd.cpp, and leaves it one) is merged
+//   (c) post_step -> enforce(), after FCT: every pair with g < 0, or g = 0 and not moving
+//       apart (v_R <= v_L), is merged (a gap that closed during the step; a pair closed for
+//       the whole step FCT filters as one node, fct_chains in staggered_fd.cpp, and leaves it
+//       one; a pair that separated during a step of forward Euler, which moves x with the
+//       old, equal velocities, still touches at the step's end and is left to open)
 //       inelastically: v_L = v_R = the momentum average, x_L = x_R = the mass-weighted average
 //       position (momentum and centre of mass exact). This is where bodies that were apart come
 //       into contact (the closing time is resolved to one step, the penetration is at most
@@ -98,7 +100,8 @@ class SeparableContact {
                std::span<const double> force);
   /// (b) second half: overwrite the accelerations (m/s^2) of the pairs that move as one node.
   void apply(std::span<double> accel) const;
-  /// (c) Merge every pair with g <= 0; returns the number of pairs changed.
+  /// (c) Merge every pair with g < 0, or g = 0 and v_R <= v_L; returns the number of pairs
+  /// changed.
   int enforce(std::span<double> x, std::span<double> v) const;
 
  private:

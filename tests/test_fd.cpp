@@ -720,6 +720,22 @@ TEST(FdContact, TouchingBodiesMovingApartDoNotStick) {
   EXPECT_EQ(r.max_abs_velocity(), 50.0);
 }
 
+// Forward Euler moves x with the step's old velocities: in the step where a closed pair
+// separates, its nodes' new velocities differ but their positions are still equal (g = 0).
+// enforce() merged every pair with g <= 0, so the pair was glued again at every step's end and
+// the interface carried tension for good (outside sweep 6: a bar pulled at -10 m/s dragged a
+// block at rest to -1308 Pa s, 248 MPa across the interface, status 0). Touching and moving
+// apart is not in contact: the block stays at rest and the gap opens.
+TEST(FdContact, APairSeparatingUnderForwardEulerOpens) {
+  FdRun r({"bodies.0.velocity=0", "boundaries.left={velocity: -10}",
+           "method.integrator={name: forward_euler, cfl: 0.3}", "method.stabilisation=fct"});
+  r.advance(8e-6);  // the pull reaches the interface at 20 mm / 6566 m/s = 3.0 us
+  EXPECT_NEAR(r.body_momentum(1), 0.0, 1e-9);  // Pa s (the flyer's: about -780)
+  EXPECT_LT(r.body_momentum(0), -500.0);
+  EXPECT_EQ(r.fd->contact().status(0), 0);
+  EXPECT_GT(r.fd->gap(0, r.y()), 1e-5);  // m: about 10 m/s x 5 us
+}
+
 // --------------------------------------------------------------------------------------------
 // Required accuracy on the flyer scene (issue 3): spacing 1.25e-4 m, Courant 0.5, leapfrog.
 
