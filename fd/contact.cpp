@@ -8,7 +8,8 @@ namespace fctlab::fd {
 SeparableContact::SeparableContact(std::vector<ContactPair> pairs)
     : pairs_(std::move(pairs)),
       merged_accel_(pairs_.size(), std::numeric_limits<double>::quiet_NaN()),
-      status_(pairs_.size(), -1) {}
+      status_(pairs_.size(), -1),
+      released_(pairs_.size(), 0) {}
 
 
 bool SeparableContact::in_contact(std::size_t k, std::span<const double> x,
@@ -61,11 +62,12 @@ int SeparableContact::enforce(std::span<double> x, std::span<double> v) const {
   int changed = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const ContactPair& p = pairs_[k];
-    // Touching (g = 0) and moving apart is not in contact (the contact rule, contact.hpp):
-    // under forward Euler, whose x moves with the step's old, equal v, a pair that separates
-    // in a step still touches at its end, and merging it glued the bodies for good.
+    // Released by the tension test, still touching and moving apart: left to open (header,
+    // (c): forward Euler's x moves with the step's old, equal velocities).
     const double g = gap(k, x);
-    if (g > 0 || (g == 0 && v[p.right_node] > v[p.left_node])) continue;
+    if (g > 0 || (g == 0 && released_[k] && v[p.right_node] - v[p.left_node] > apart_speed_)) {
+      continue;
+    }
     double& xl = x[p.left_node];
     double& xr = x[p.right_node];
     double& vl = v[p.left_node];

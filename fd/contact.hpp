@@ -38,11 +38,16 @@
 //         only its own cell (a free face), a_L = F_L / m_L, a_R = F_R / m_R, and then
 //         a_R - a_L = sigma_I (m_L + m_R) / (m_L m_R) > 0, so the gap opens.
 //       Pairs that are apart feel only their own cells (free faces).
-//   (c) post_step -> enforce(), after FCT: every pair with g < 0, or g = 0 and not moving
-//       apart (v_R <= v_L), is merged (a gap that closed during the step; a pair closed for
-//       the whole step FCT filters as one node, fct_chains in staggered_fd.cpp, and leaves it
-//       one; a pair that separated during a step of forward Euler, which moves x with the
-//       old, equal velocities, still touches at the step's end and is left to open)
+//   (c) post_step -> enforce(), after FCT: every pair with g <= 0 is merged (a gap that
+//       closed during the step; a pair closed for the whole step FCT filters as one node,
+//       fct_chains in staggered_fd.cpp, and leaves it one), but for a pair released by the
+//       tension test at the step's start that still touches and moves apart (v_R > v_L):
+//       forward Euler moves x with the step's old, equal velocities, so such a pair touches
+//       at the end of its first step apart, and merging it glued the bodies for good.
+//       "Moving apart" there is v_R - v_L above 1e-10 of the scene's velocity scale: a pair
+//       touching at rest is released and separated by round-off alone (sigma_I and v_R - v_L
+//       a few ulps above 0), and left apart, its two free faces amplified that round-off at
+//       Courant number 1 (FdExactness.LeapfrogAtCourantOne...: 1e237 m/s).
 //       inelastically: v_L = v_R = the momentum average, x_L = x_R = the mass-weighted average
 //       position (momentum and centre of mass exact). This is where bodies that were apart come
 //       into contact (the closing time is resolved to one step, the penetration is at most
@@ -82,10 +87,13 @@ class SeparableContact {
     for (std::size_t k = 0; k < pairs_.size(); ++k) {
       const ContactPair& p = pairs_[k];
       bool contact = in_contact(k, x, v);
+      bool tension = false;
       if (contact) {
-        contact = interface_stress(p, -sigma_eff(p.left_cell), sigma_eff(p.right_cell)) <= 0;
+        tension = interface_stress(p, -sigma_eff(p.left_cell), sigma_eff(p.right_cell)) > 0;
+        contact = !tension;
       }
       status_[k] = contact ? 1 : 0;
+      released_[k] = tension;
     }
   }
   /// (b) The stress the contact would carry if L and R moved as one node, Pa, tension > 0,
@@ -100,15 +108,23 @@ class SeparableContact {
                std::span<const double> force);
   /// (b) second half: overwrite the accelerations (m/s^2) of the pairs that move as one node.
   void apply(std::span<double> accel) const;
-  /// (c) Merge every pair with g < 0, or g = 0 and v_R <= v_L; returns the number of pairs
-  /// changed.
+  /// (c) Merge every pair with g <= 0 but the released ones moving apart (above); returns
+  /// the number of pairs changed.
   int enforce(std::span<double> x, std::span<double> v) const;
+  /// The scene's velocity scale (Scene::velocity_scale, m/s): a released pair moves apart in
+  /// enforce() when v_R - v_L exceeds 1e-10 of it (round-off is about 1e-16 of it).
+  void set_velocity_scale(double scale) { apart_speed_ = 1e-10 * scale; }
 
  private:
   std::vector<ContactPair> pairs_;
   std::vector<double> merged_accel_;  ///< per pair: the common acceleration, or NaN (apart)
   /// Per pair: 1 in contact, 0 apart, -1 undecided. Mutable: set by initial_state (const).
   mutable std::vector<signed char> status_;
+  /// Per pair: apart in this step because the touching pair would carry tension (the
+  /// tension test of (b)), not because it was already moving apart; enforce() leaves such a
+  /// pair to open though it still touches (forward Euler, (c)).
+  mutable std::vector<char> released_;
+  double apart_speed_ = 0;  ///< m/s, set_velocity_scale
 };
 
 }  // namespace fctlab::fd

@@ -70,6 +70,7 @@ StaggeredFd::StaggeredFd(const Scene& scene, Params& method) : grid_(scene) {
   contact_ = SeparableContact(grid_.contacts);
   for (const Body& b : scene.bodies) body_velocity_.push_back(b.velocity);
   velocity_scale_ = scene.velocity_scale();
+  contact_.set_velocity_scale(velocity_scale_);
   // The code path is chosen once: no per-cell test for a disabled viscosity.
   kick_ = viscosity_ ? &StaggeredFd::kick<true> : &StaggeredFd::kick<false>;
   old_ = {fct_.has_value() || !grid_.held.empty(), fct_.has_value()};  // post_step's reads

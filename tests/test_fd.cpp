@@ -730,7 +730,9 @@ TEST(FdContact, APairSeparatingUnderForwardEulerOpens) {
   FdRun r({"bodies.0.velocity=0", "boundaries.left={velocity: -10}",
            "method.integrator={name: forward_euler, cfl: 0.3}", "method.stabilisation=fct"});
   r.advance(8e-6);  // the pull reaches the interface at 20 mm / 6566 m/s = 3.0 us
-  EXPECT_NEAR(r.body_momentum(1), 0.0, 1e-9);  // Pa s (the flyer's: about -780)
+  // Pa s, 1e-9 of the flyer's (about -780): the merges while v_R - v_L is below 1e-10 of the
+  // velocity scale (fd/contact.hpp (c)) hand the block 4e-10; the old rule -2537.
+  EXPECT_NEAR(r.body_momentum(1), 0.0, 1e-6);
   EXPECT_LT(r.body_momentum(0), -500.0);
   EXPECT_EQ(r.fd->contact().status(0), 0);
   EXPECT_GT(r.fd->gap(0, r.y()), 1e-5);  // m: about 10 m/s x 5 us
