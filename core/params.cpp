@@ -41,7 +41,7 @@ const char* type_name<std::string>() { return "a name (text)"; }
 template <class T>
 std::string to_text(const T& v) {
   if constexpr (std::is_same_v<T, double>) {
-    return format_number(v);
+    return yaml_number(v);  // (the resolved tree's numbers)
   } else if constexpr (std::is_same_v<T, bool>) {
     return v ? "true" : "false";
   } else if constexpr (std::is_same_v<T, int>) {
@@ -63,6 +63,13 @@ std::string format_number(double value) {
   char buf[64];
   auto res = std::to_chars(buf, buf + sizeof buf, value);  // shortest round-trip form
   return std::string(buf, res.ptr);
+}
+
+std::string yaml_number(double value) {
+  std::string s = format_number(value);
+  const std::size_t e = s.find('e');
+  if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
+  return s;
 }
 
 Params::Params(YAML::Node node, std::string path, std::shared_ptr<ParamContext> ctx)

@@ -160,7 +160,12 @@ Params load_scene_string(const std::string& text, const std::string& name,
                          const OverrideList& overrides,
                          YamlDocument document = YamlDocument::scene);
 
-/// Formats a double so that it reads back to the same value (for resolved.yaml).
+/// Formats a double so that it reads back to the same value (messages, CSV columns): the
+/// shortest round-trip form, e.g. "4e-06", "0.5".
 std::string format_number(double value);
+/// The same for resolved.yaml: format_number with a decimal point in every mantissa that has
+/// an exponent ("4e-06" -> "4.0e-06"), the form YAML 1.1 readers (PyYAML's safe_load) also
+/// take as a number; YAML 1.2 (yaml-cpp) reads both. The same value.
+std::string yaml_number(double value);
 
 }  // namespace fctlab

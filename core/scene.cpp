@@ -48,7 +48,7 @@ Boundary read_boundary(Params& p, const std::string& key) {
     b.velocity = bp.require_number("velocity", -kInf, kInf, "prescribed end velocity, m/s");
     bp.finish();
     YAML::Node out(YAML::NodeType::Map);
-    out["velocity"] = format_number(b.velocity);
+    out["velocity"] = yaml_number(b.velocity);
     p.set_resolved(key, out);
     return b;
   }
@@ -233,7 +233,7 @@ SceneFile read_scene(Params root) {
   }
   s.output_times = times;
   YAML::Node tout(YAML::NodeType::Sequence);
-  for (double t : times) tout.push_back(format_number(t));
+  for (double t : times) tout.push_back(yaml_number(t));
   tout.SetStyle(YAML::EmitterStyle::Flow);
   out.set_resolved("times", tout);
 

@@ -2,7 +2,11 @@
 // input is an InputError naming the key path (and line), defaults are filled in, --set works.
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
 #include <cmath>
+#include <functional>
 
 #include "core/errors.hpp"
 #include "core/scene.hpp"
@@ -72,6 +76,40 @@ TEST(Scene, ResolvedSceneReadsBackToTheSameScene) {
   EXPECT_EQ(f.resolved_yaml(), g.resolved_yaml());
   EXPECT_EQ(g.scene.bodies[0].velocity, 50.0);
   EXPECT_EQ(g.scene.method.spacing, 1.25e-4);
+}
+
+// resolved.yaml's numbers in a form that YAML 1.1 readers take as numbers too: PyYAML's
+// safe_load read "4e-06" and "-1e-04" (no decimal point) as strings, "2.5e-06" as a number,
+// so a user's script got a list of mixed types (outside sweep 6). Every scalar that is a
+// number with an exponent has a decimal point, and reads back to the same value.
+TEST(Scene, ResolvedNumbersWithAnExponentHaveADecimalPoint) {
+  SceneFile f = read(kGood, {"output.times=[2.5e-6, 4e-6, 1e-5]", "bodies.0.velocity=1e-4",
+                             "method.spacing=1e-4"});
+  const std::string y = f.resolved_yaml();
+  EXPECT_NE(y.find("[2.5e-06, 4.0e-06, 1.0e-05]"), std::string::npos) << y;
+  long exponents = 0;
+  std::function<void(const YAML::Node&)> walk = [&](const YAML::Node& n) {
+    if (n.IsMap()) {
+      for (const auto& kv : n) walk(kv.second);
+    } else if (n.IsSequence()) {
+      for (const auto& x : n) walk(x);
+    } else if (n.IsScalar()) {
+      const std::string& t = n.Scalar();
+      double v = 0;
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (r.ec == std::errc() && r.ptr == t.data() + t.size() &&
+          t.find_first_of("eE") != std::string::npos) {
+        ++exponents;
+        EXPECT_NE(t.find('.'), std::string::npos) << t;
+      }
+    }
+  };
+  walk(YAML::Load(y));
+  EXPECT_GE(exponents, 5);  // the times, the velocity, the spacing
+  SceneFile g = read(y);
+  EXPECT_EQ(g.scene.output_times, (std::vector<double>{2.5e-6, 4e-6, 1e-5}));
+  EXPECT_EQ(g.scene.bodies[0].velocity, 1e-4);
+  EXPECT_EQ(g.scene.method.spacing, 1e-4);
 }
 
 TEST(Scene, OverridesByDottedPath) {
