@@ -378,17 +378,19 @@ void StaggeredFd::kick_drift(double dt_kick, double dt, std::span<double> y,
                    std::min(r.end, q));
       }
       drift_nodes(v, dt, x, p, q);
-      // The cells whose right node j + offset + 1 is in [p, q).
+      // The cells whose right node j + offset + 1 is in [p, q); a run is done when its last
+      // cell's right node, end + offset, is before p.
       const auto lo = static_cast<std::ptrdiff_t>(p), hi = static_cast<std::ptrdiff_t>(q);
-      while (kc < c_runs && sz(static_cast<std::ptrdiff_t>(cell_runs_[kc].end) +
-                               cell_runs_[kc].offset) < p) {
-        ++kc;
-      }
+      const auto done = [&](const NodeRun& r) {
+        return static_cast<std::ptrdiff_t>(r.end) + r.offset < lo;
+      };
+      while (kc < c_runs && done(cell_runs_[kc])) ++kc;
       for (std::size_t k = kc; k < c_runs; ++k) {
         const NodeRun& r = cell_runs_[k];
         const auto b = static_cast<std::ptrdiff_t>(r.begin), e = static_cast<std::ptrdiff_t>(r.end);
         if (b + r.offset + 1 >= hi) break;
-        const std::ptrdiff_t j0 = std::max(b, lo - r.offset - 1), j1 = std::min(e, hi - r.offset - 1);
+        const std::ptrdiff_t j0 = std::max(b, lo - r.offset - 1);
+        const std::ptrdiff_t j1 = std::min(e, hi - r.offset - 1);
         if (j0 < j1) drift_cells(v + r.offset, r.coef, dt, s, s_old, sz(j0), sz(j1));
       }
     }
