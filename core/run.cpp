@@ -243,6 +243,9 @@ class RunObserver final : public StepObserver {
 /// Relative growth of the total energy over a run without boundary work above which the
 /// summary warns (a completed run; the stability study's default test.energy_growth).
 constexpr double kEnergyGrowthWarning = 0.01;
+/// A completed run whose final momentum differs from the exact solution's by more than this
+/// fraction of the bodies' momenta is warned about (summary).
+constexpr double kMomentumErrorWarning = 0.01;
 
 /// An instability the energy test cannot see: one confined to a light body (a gas layer on
 /// steel) carries too little energy to show in the total (found by fuzzing: |v| 1600 m/s in
@@ -665,9 +668,11 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       {"kinetic_energy_final", r.final.kinetic_energy},
       {"strain_energy_final", r.final.strain_energy},
   };
+  std::optional<double> exact_momentum;  // Pa s, at the end of the run
   if (exact.exact) {
     try {
       const double p = exact.exact->momentum(integ.time()), e = exact.exact->energy(integ.time());
+      exact_momentum = p;
       j["conservation"]["exact_momentum_final"] = p;
       j["conservation"]["exact_energy_final"] = e;
     } catch (const ExactTooCostly& err) {
@@ -715,6 +720,35 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
         100 * de, s.method.integrator.name, format_number(s.method.integrator.cfl),
         s.method.discretisation, s.method.stabilisation.text(),
         format_number(100 * kEnergyGrowthWarning)));
+  }
+  // Momentum the scheme lost or made: the paper's SPH difference form (eq. 3) does not
+  // conserve it, by 1e-4 to 1e-3 on the paper's flyer, but a sweep of unseen scenes
+  // (2026-12-18) found a bonded steel | PMMA | copper stack losing 30 % with status 0 and no
+  // warning (its energy fell). Against the exact solution's final momentum, which counts what
+  // the boundaries do, in units of the bodies' initial momenta sum_b rho_b L_b |v_b| (or of
+  // the exact momentum, for bodies starting at rest): the scale a head-on impact of equal
+  // bodies, total momentum 0, still has.
+  if (r.status == "completed" && exact_momentum) {
+    double scale = std::abs(*exact_momentum);  // Pa s
+    double bodies = 0;
+    for (const Body& b : s.bodies) {
+      bodies += s.material_of(b).density() * b.length() * std::abs(b.velocity);
+    }
+    scale = std::max(scale, bodies);
+    const double dp_exact = r.final.momentum - *exact_momentum;
+    if (scale > 0 && std::abs(dp_exact) > kMomentumErrorWarning * scale) {
+      const bool sph = s.method.discretisation == "sph";
+      r.warnings.push_back(fmt::format(
+          "the total momentum ends {:.3g} % (of the bodies' initial momenta) {} the exact "
+          "solution's ({:.6g} against {:.6g} Pa s, summary.json conservation): the scheme "
+          "does not conserve it here ({} with stabilisation {}){}",
+          100 * std::abs(dp_exact) / scale, dp_exact < 0 ? "below" : "above", r.final.momentum,
+          *exact_momentum, s.method.discretisation, s.method.stabilisation.text(),
+          sph ? "; the SPH difference form (the paper's eq. 3) conserves it only "
+                "approximately, worst where the solution rings at material interfaces, which a "
+                "stabilisation (method.stabilisation) damps"
+              : ""));
+    }
   }
   j["warnings"] = r.warnings;
   r.summary = j;

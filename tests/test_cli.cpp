@@ -661,6 +661,49 @@ method: {discretisation: sph, spacing: 5e-4, stabilisation: viscosity, integrato
   EXPECT_FALSE(warned(j)) << j["warnings"].dump();
 }
 
+// A completed run whose final momentum is more than 1 % of the bodies' momenta off the exact
+// solution's says so (outside sweep 7: pure SPH on a bonded steel | PMMA | copper stack lost
+// 30 % of its momentum with status 0 and no warning, its energy falling); the paper's flyer,
+// whose SPH difference form is off by 2e-4, and a stabilised run of the stack are not warned.
+TEST(Cli, MomentumLostByTheSchemeIsWarned) {
+  const std::string stack = R"(scene: stack
+materials:
+  steel:  {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+  copper: {model: linear_elastic, density: 8930, bulk_modulus: 137e9, shear_modulus: 46e9}
+  pmma:   {model: linear_elastic, density: 1190, bulk_modulus: 5.1e9, shear_modulus: 1.7e9}
+bodies:
+  - {name: striker, material: steel,  from: -0.0155, to: -0.0055, velocity: 100}
+  - {name: layer,   material: pmma,   from: -0.0055, to: -0.0005}
+  - {name: anvil,   material: copper, from: -0.0005, to: 0.02}
+interfaces: bonded
+end_time: 40e-6
+output: {times: [40e-6]}
+method: {discretisation: sph, spacing: 2e-4, stabilisation: none}
+)";
+  const auto scene = write_file("stack_momentum.yaml", stack);
+  const fs::path out = scratch("momentum_lost");
+  const auto run = [&](const std::string& path, const std::string& sets) {
+    Result r = fctlab("run '" + path + "' " + sets + " --out '" + out.string() + "'");
+    EXPECT_EQ(r.status, 0) << r.err;
+    return std::pair{r, nlohmann::json::parse(slurp(out / "summary.json"))};
+  };
+  const auto warned = [](const nlohmann::json& j) {
+    for (const auto& w : j["warnings"])
+      if (w.get<std::string>().find("total momentum ends") != std::string::npos) return true;
+    return false;
+  };
+  auto [r, j] = run(scene.string(), "");
+  const auto& c = j["conservation"];
+  EXPECT_LT(c["momentum_final"].get<double>(), 0.9 * c["exact_momentum_final"].get<double>());
+  EXPECT_TRUE(warned(j)) << j["warnings"].dump();
+  EXPECT_NE(r.out.find("fctlab: warning:"), std::string::npos) << r.out;
+  std::tie(r, j) = run(scene.string(), "--set method.stabilisation=fct");
+  EXPECT_FALSE(warned(j)) << j["warnings"].dump();
+  const auto flyer = write_file("flyer_momentum.yaml", kSmall);
+  std::tie(r, j) = run(flyer.string(), "--set method.discretisation=sph");
+  EXPECT_FALSE(warned(j)) << j["warnings"].dump();
+}
+
 // Under nohup (SIGHUP ignored by the caller) a hang-up does not stop the run.
 TEST(Cli, IgnoredHangUpStaysIgnored) {
   std::string long_scene = kSmall;
