@@ -652,7 +652,18 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     const double scale = at_rest ? std::abs(b) : std::abs(a);
     return std::pair{scale > 0 ? (b - a) / scale : 0.0, at_rest ? "final" : "initial"};
   };
-  const auto [dp, dp_to] = rel(r.initial.momentum, r.final.momentum);
+  // Momentum against the sum of the bodies' initial momenta, sum_b rho_b L_b |v_b| (Pa s),
+  // where the total is 0 or round-off beside it (a head-on impact of equal bodies: relative
+  // to the total it read 1 on FD and 720 on SPH, conserved to round-off; outside sweep 7).
+  double bodies_momentum = 0;
+  for (const Body& b : s.bodies) {
+    bodies_momentum += s.material_of(b).density() * b.length() * std::abs(b.velocity);
+  }
+  auto [dp, dp_to] = rel(r.initial.momentum, r.final.momentum);
+  if (!bodies_at_rest && std::abs(r.initial.momentum) <= 1e-9 * bodies_momentum) {
+    dp = (r.final.momentum - r.initial.momentum) / bodies_momentum;
+    dp_to = "bodies";
+  }
   const auto [de, de_to] = rel(r.initial.energy(), r.final.energy());
   j["conservation"] = {
       {"mass_initial", r.initial.mass},
@@ -729,12 +740,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   // the exact momentum, for bodies starting at rest): the scale a head-on impact of equal
   // bodies, total momentum 0, still has.
   if (r.status == "completed" && exact_momentum) {
-    double scale = std::abs(*exact_momentum);  // Pa s
-    double bodies = 0;
-    for (const Body& b : s.bodies) {
-      bodies += s.material_of(b).density() * b.length() * std::abs(b.velocity);
-    }
-    scale = std::max(scale, bodies);
+    const double scale = std::max(std::abs(*exact_momentum), bodies_momentum);  // Pa s
     const double dp_exact = r.final.momentum - *exact_momentum;
     if (scale > 0 && std::abs(dp_exact) > kMomentumErrorWarning * scale) {
       const bool sph = s.method.discretisation == "sph";

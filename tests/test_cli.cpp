@@ -616,6 +616,22 @@ TEST(Cli, ConservationChangesOfASceneStartingAtRestAreFinite) {
   c = nlohmann::json::parse(slurp(out / "summary.json"))["conservation"];
   EXPECT_EQ(c["energy_change_relative_to"], "initial");
   EXPECT_LT(std::abs(c["energy_relative_change"].get<double>()), 1e-2);  // (1.4e-3 measured)
+  // A head-on impact of equal bodies has total momentum 0: the change is relative to the sum of
+  // the bodies' momenta (it was relative to the round-off total and read 1 on FD and 720 on
+  // SPH, though both conserve momentum to round-off; outside sweep 7).
+  std::string headon = kSmall;
+  headon.replace(headon.find("velocity: 50}"), 13, "velocity: 25}");
+  const std::string target = "to: 0.10}";
+  headon.replace(headon.find(target), target.size(), "to: 0.02, velocity: -25}");
+  const auto headon_file = write_file("headon.yaml", headon);
+  for (const char* d : {"fd", "sph"}) {
+    r = fctlab("run '" + headon_file.string() + "' --quiet --set method.discretisation=" + d +
+               " --out '" + out.string() + "'");
+    ASSERT_EQ(r.status, 0) << r.err;
+    c = nlohmann::json::parse(slurp(out / "summary.json"))["conservation"];
+    EXPECT_EQ(c["momentum_change_relative_to"], "bodies") << d;
+    EXPECT_LT(std::abs(c["momentum_relative_change"].get<double>()), 1e-12) << d;
+  }
 }
 
 // A completed run whose total energy rose by more than 1 % where no boundary does work says
