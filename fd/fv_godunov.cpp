@@ -338,12 +338,21 @@ std::vector<FieldRange> GodunovFv::fields() const {
 
 void GodunovFv::initial_state(std::span<double> y) const {
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
-  // Contacts decided on each state until the first step ends (semi-discrete form, header).
-  std::fill(status_.begin(), status_.end(), std::int8_t{-1});
   for (std::size_t i = 0; i < nn; ++i) y[i] = grid_.node_X[i];  // faces at rest positions, m
   for (std::size_t j = 0; j < nc; ++j) {
     y[nn + j] = body_velocity_[grid_.cell_body[j]];  // each body at its own velocity, m/s
     y[nn + nc + j] = 0.0;                            // stress free, Pa
+  }
+  // The semi-discrete form's contact status for the first step's stages, from the initial
+  // state, as post_step decides it for every later step (header). Decided on each stage
+  // state instead (status -1), a gap closing within the first step switched the contact
+  // between the perturbed states of an implicit method's Newton iteration: every ARKODE DIRK
+  // table failed to converge (ARK_CONV_FAILURE, status 3) on a flyer 1e-9 m from its target
+  // at 100 m/s (outside sweep 7). (The one-step form decides on each state as before.)
+  for (std::size_t k = 0; k < contacts_.size(); ++k) {
+    status_[k] = time_ != Time::semi_discrete                          ? std::int8_t{-1}
+                 : contact_rule(k, y, y.data() + nn, y.data() + nn + nc) ? std::int8_t{1}
+                                                                          : std::int8_t{0};
   }
 }
 

@@ -113,6 +113,40 @@ TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteWithFctThroughThe
   EXPECT_GE(implicit, 10);
 }
 
+TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteThroughAGapClosingInTheFirstStep) {
+  // A flyer 1e-9 m from its target meets it within the first step. The FV semi-discrete
+  // form decided its contacts on each stage state until the first step ended, so that Newton's
+  // perturbed states switched the contact: every ARKODE DIRK table failed to converge
+  // (ARK_CONV_FAILURE, status 3; outside sweep 7; with and without FCT, which the semi-discrete
+  // form needs here for these tables: unfiltered, its limited reconstruction fails SDIRK_2_1_2's
+  // Newton iteration on the touching scene too). The status is now decided on the initial
+  // state too (fd/fv_godunov.cpp, initial_state); the errors are those of the touching scene.
+  register_everything();
+  int implicit = 0;
+  for (const std::string& name : integrators().names()) {
+    const auto props = make_integrator(name, 0.5)->properties();
+    if (props.is_explicit || !props.post_step_hook) continue;
+    ++implicit;
+    const auto l1 = [&](const std::string& gap_sets) {
+      std::vector<std::string> sets = {"method.spacing=1e-3", "output.times=[4e-6]",
+                                       "end_time=4e-6", "method.discretisation=fv",
+                                       "method.fv.time=semi_discrete", "method.stabilisation=fct",
+                                       "method.integrator.name=" + name};
+      if (!gap_sets.empty()) sets.push_back(gap_sets);
+      Simulation sim = build_simulation(read_scene_file(kScene, sets));
+      RunResult r = run_simulation(sim, RunOptions{"", true});
+      EXPECT_EQ(r.status, "completed") << name << " " << gap_sets << ": " << r.message;
+      return r.errors.empty() ? INFINITY : r.errors[0].L1;  // velocity, m/s
+    };
+    const double touching = l1("");
+    EXPECT_LT(l1("bodies.0={name: flyer, material: steel, from: -0.020000001, to: -1e-9, "
+                 "velocity: 50}"),
+              1.1 * touching + 0.05)
+        << name;
+  }
+  EXPECT_GE(implicit, 10);
+}
+
 TEST(AdaptiveSteps, LandOnAnImpactAfterFreeFlightInsteadOfSteppingThroughIt) {
   // A flyer 1 mm in front of its target at 40 m/s meets it at 25 us. In free flight the
   // right-hand side is zero away from the faces, so the error estimate is zero and an adaptive
