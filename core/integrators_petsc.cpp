@@ -211,6 +211,7 @@ class PetscIntegrator final : public Integrator {
     }
     refine_properties();
     check_options_used();
+    set_scaling(d, y0);
   }
 
   void advance_to(double t_target, StepObserver* observer) override {
@@ -402,6 +403,52 @@ class PetscIntegrator final : public Integrator {
     }
   }
 
+  /// Implicit types solve for u = (y - y_ref) / w: w the discretisation's tolerance scales
+  /// (a spacing for positions, the velocity scale, Z times it for stresses), y_ref the initial
+  /// positions (0 for the other fields), so that every component of u and of its changes is
+  /// of order one. PETSc's Newton-Krylov with -snes_mf differences f along Krylov directions
+  /// with one step size for the whole vector; on y itself, whose stresses (1e9 Pa) dwarf its
+  /// velocities and displacements, that step moved the positions by far more than their
+  /// scale, and -ts_type cn and beuler failed in their first step (DIVERGED_NONLINEAR_SOLVE)
+  /// on a bar driven at 10 or 100 m/s from rest, though not at 30 (outside sweep 7).
+  /// Explicit types keep y (their arithmetic, and so their results, unchanged).
+  void set_scaling(Discretisation& d, std::span<const double> y0) {
+    scaled_ = !props_.is_explicit;
+    if (!scaled_) return;
+    const std::size_t n = y0.size();
+    w_ = absolute_tolerances(d, t_, y0, 1.0);  // the scales themselves (atol 1)
+    y_ref_.assign(n, 0.0);
+    for (const FieldRange& f : d.fields()) {
+      if (f.name != "position") continue;
+      for (std::size_t i = f.offset; i < f.offset + f.size && i < n; ++i) y_ref_[i] = y0[i];
+    }
+    phys_.resize(n);
+    std::vector<double> u(n), atol(n);
+    PetscScalar* v = nullptr;
+    call(VecGetArray(vatol_, &v), "VecGetArray");
+    for (std::size_t i = 0; i < n; ++i) atol[i] = v[i] / w_[i];
+    call(VecRestoreArray(vatol_, &v), "VecRestoreArray");
+    set_vec(vatol_, atol);
+    to_scaled(y0, u.data());
+    set_vec(u_, u);
+  }
+  /// y = y_ref + w u (scaled_), or u itself.
+  void to_physical(const double* u, std::span<double> y) const {
+    if (!scaled_) {
+      std::copy(u, u + y.size(), y.begin());
+      return;
+    }
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] = y_ref_[i] + w_[i] * u[i];
+  }
+  /// u = (y - y_ref) / w (scaled_), or y itself.
+  void to_scaled(std::span<const double> y, double* u) const {
+    if (!scaled_) {
+      std::copy(y.begin(), y.end(), u);
+      return;
+    }
+    for (std::size_t i = 0; i < y.size(); ++i) u[i] = (y[i] - y_ref_[i]) / w_[i];
+  }
+
   static void set_vec(Vec v, std::span<const double> a) {
     PetscScalar* p = nullptr;
     VecGetArray(v, &p);
@@ -423,16 +470,23 @@ class PetscIntegrator final : public Integrator {
     if (code) return code;
     code = VecGetArray(F, &f);
     if (code) return code;
-    const std::span<const double> us(u, y_.size());
+    std::span<const double> us(u, y_.size());
     const std::span<double> fs(f, y_.size());
     bool ok = true;
     try {
       throw_if_interrupted();
+      if (scaled_) {  // f(y_ref + w u) / w: du/dt
+        to_physical(u, phys_);
+        us = phys_;
+      }
       if (which == 0) {
         d_->rhs(t, us, fs);
       } else {
         d_->rhs_term(t, us, fs,
                      which == 1 ? Discretisation::Term::nonstiff : Discretisation::Term::stiff);
+      }
+      if (scaled_) {
+        for (std::size_t i = 0; i < fs.size(); ++i) fs[i] /= w_[i];
       }
     } catch (...) {
       pending_ = std::current_exception();
@@ -479,7 +533,7 @@ class PetscIntegrator final : public Integrator {
       TSGetSolution(ts, &U);
       const PetscScalar* u = nullptr;
       VecGetArrayRead(U, &u);
-      std::copy(u, u + s.y_prev_.size(), s.y_prev_.begin());
+      s.to_physical(u, s.y_prev_);
       VecRestoreArrayRead(U, &u);
       s.t_prev_ = t;
       if (!s.opt_.adaptive) {
@@ -519,12 +573,13 @@ class PetscIntegrator final : public Integrator {
       TSGetSolution(ts, &U);
       PetscScalar* u = nullptr;
       VecGetArray(U, &u);
-      const std::span<double> us(u, s.y_.size());
+      const std::span<double> us(s.y_);  // the physical state, post-processed in place
+      s.to_physical(u, us);
       const bool watch = s.d_->needs_post_step();
       if (watch) std::copy(us.begin(), us.end(), s.scratch_.begin());
       s.d_->post_step(t_new, t_new - s.t_prev_, s.y_prev_, us);
       const bool changed = watch && !std::equal(us.begin(), us.end(), s.scratch_.begin());
-      std::copy(us.begin(), us.end(), s.y_.begin());
+      if (changed || !s.scaled_) s.to_scaled(us, u);
       VecRestoreArray(U, &u);
       if (changed) TSRestartStep(ts);
       PetscInt snes = 0, ksp = 0, rej = 0;
@@ -555,6 +610,8 @@ class PetscIntegrator final : public Integrator {
   StepObserver* observer_ = nullptr;
   double t_ = 0, t_prev_ = 0, target_ = 0;
   std::vector<double> y_, y_prev_, scratch_;  ///< state copy (state()), V^n, change check
+  bool scaled_ = false;                        ///< implicit types: set_scaling
+  std::vector<double> w_, y_ref_, phys_;       ///< scales, offsets, y of the eval's u
   IntegratorStats stats_;
   PetscInt snes0_ = 0, ksp0_ = 0, rej0_ = 0;
   std::exception_ptr pending_;

@@ -147,6 +147,44 @@ TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteThroughAGapClosin
   EXPECT_GE(implicit, 10);
 }
 
+TEST(EveryIntegratorOnTheFlyer, PetscImplicitTypesRunABarDrivenFromRest) {
+  // A copper bar at rest whose left end is driven at V from t = 0. PETSc's Newton-Krylov
+  // (-snes_mf) on the unscaled state, stresses of 1e9 Pa beside velocities and positions,
+  // failed in the first step (DIVERGED_NONLINEAR_SOLVE) under -ts_type cn and beuler at V =
+  // 10 and 100 m/s on FD, though not at 30 (outside sweep 7); the implicit types now solve for
+  // the scaled state (core/integrators_petsc.cpp, set_scaling). Their errors against the exact
+  // solution are those of ssprk3's within a factor (the implicit steps damp the front).
+  register_everything();
+  const std::string scene = R"(scene: driven
+materials:
+  copper: {model: linear_elastic, density: 8930, bulk_modulus: 137e9, shear_modulus: 46e9}
+bodies:
+  - {name: bar, material: copper, from: 0, to: 0.01}
+boundaries: {left: {velocity: 10}, right: free}
+end_time: 2e-6
+method: {spacing: 1e-4, stabilisation: none, fv: {time: semi_discrete}}
+)";
+  const auto l1 = [&](const std::vector<std::string>& sets) {
+    Simulation sim = build_simulation(read_scene(load_scene_string(scene, "driven.yaml", sets)));
+    RunResult r = run_simulation(sim, RunOptions{"", true});
+    EXPECT_EQ(r.status, "completed") << sets[0] << " " << sets[1] << " " << sets[2] << ": "
+                                     << r.message;
+    return r.errors.empty() ? INFINITY : r.errors[0].L1;  // velocity, m/s
+  };
+  for (const std::string d : {"fd", "fv", "sph"}) {
+    for (const std::string v : {"10", "100"}) {
+      const std::string disc = "method.discretisation=" + d, drive = "boundaries.left.velocity=" + v;
+      const double reference = l1({disc, drive, "method.integrator={name: ssprk3, cfl: 0.4}"});
+      for (const std::string type : {"cn", "beuler"}) {
+        EXPECT_LT(l1({disc, drive,
+                      "method.integrator={name: petsc, options: '-ts_type " + type + "', cfl: 0.4}"}),
+                  4.0 * reference)
+            << d << " V = " << v << " " << type;
+      }
+    }
+  }
+}
+
 TEST(AdaptiveSteps, LandOnAnImpactAfterFreeFlightInsteadOfSteppingThroughIt) {
   // A flyer 1 mm in front of its target at 40 m/s meets it at 25 us. In free flight the
   // right-hand side is zero away from the faces, so the error estimate is zero and an adaptive
