@@ -237,9 +237,17 @@ class PetscIntegrator final : public Integrator {
     TSConvergedReason reason = TS_CONVERGED_ITERATING;
     call(TSGetConvergedReason(ts_, &reason), "TSGetConvergedReason");
     if (reason < 0) {
-      throw NumericalError(fmt::format(
-          "integrator petsc ({}) failed at t = {:.6e} s (step {}, last dt = {:.3e} s): {}", options_,
-          t_, stats_.steps, stats_.last_dt, TSConvergedReasons[reason]));
+      // Which step: before any was accepted, "last dt" read 0 (outside sweep 7); the step
+      // tried is PETSc's current dt then.
+      PetscReal h = 0;
+      TSGetTimeStep(ts_, &h);
+      const std::string step =
+          stats_.steps == 0
+              ? fmt::format("in its first step, dt = {:.3e} s", h)
+              : fmt::format("after {} accepted steps, the last of dt = {:.3e} s", stats_.steps,
+                            stats_.last_dt);
+      throw NumericalError(fmt::format("integrator petsc ({}) failed at t = {:.6e} s ({}): {}",
+                                       options_, t_, step, TSConvergedReasons[reason]));
     }
     if (!reached(t_, t_target)) {
       throw NumericalError(fmt::format("integrator petsc ({}) stopped at t = {:.6e} s before the "
@@ -565,6 +573,11 @@ class PetscIntegrator final : public Integrator {
   /// the state, counters, observer.
   static PetscErrorCode post_step(TS ts) {
     auto& s = self(ts);
+    // TSSolve calls the post-step after a step that failed too (its reason set, the time not
+    // advanced): that is no accepted step, and the run ends with the failure.
+    TSConvergedReason reason = TS_CONVERGED_ITERATING;
+    TSGetConvergedReason(ts, &reason);
+    if (reason < 0) return 0;
     try {
       PetscReal t = 0;
       TSGetTime(ts, &t);

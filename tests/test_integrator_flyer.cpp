@@ -183,6 +183,18 @@ method: {spacing: 1e-4, stabilisation: none, fv: {time: semi_discrete}}
       }
     }
   }
+  // A solve that fails before any step is accepted says so; it read "step 1, last dt = 0"
+  // (TSSolve ran the post-step on the failed step too, which counted it as taken).
+  Simulation sim = build_simulation(read_scene(load_scene_string(
+      scene, "driven.yaml",
+      {"method.discretisation=fd",
+       "method.integrator={name: petsc, options: '-ts_type cn -snes_max_it 1', cfl: 0.4}"})));
+  RunResult r = run_simulation(sim, RunOptions{"", true});
+  EXPECT_NE(r.status, "completed");
+  EXPECT_NE(r.message.find("in its first step, dt = "), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("DIVERGED_NONLINEAR_SOLVE"), std::string::npos) << r.message;
+  EXPECT_EQ(r.stats.steps, 0) << r.message;
+  EXPECT_EQ(r.exit_status, 3);
 }
 
 TEST(AdaptiveSteps, LandOnAnImpactAfterFreeFlightInsteadOfSteppingThroughIt) {
