@@ -735,11 +735,15 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   // Momentum the scheme lost or made: the paper's SPH difference form (eq. 3) does not
   // conserve it, by 1e-4 to 1e-3 on the paper's flyer, but a sweep of unseen scenes
   // (2026-12-18) found a bonded steel | PMMA | copper stack losing 30 % with status 0 and no
-  // warning (its energy fell). Against the exact solution's final momentum, which counts what
-  // the boundaries do, in units of the bodies' initial momenta sum_b rho_b L_b |v_b| (or of
-  // the exact momentum, for bodies starting at rest): the scale a head-on impact of equal
-  // bodies, total momentum 0, still has.
-  if (r.status == "completed" && exact_momentum) {
+  // warning (its energy fell). Against the exact solution's final momentum (the initial one),
+  // in units of the bodies' initial momenta sum_b rho_b L_b |v_b|: the scale a head-on impact
+  // of equal bodies, total momentum 0, still has.
+  // Only where both ends are free: a held end's force changes the momentum, and then the
+  // difference measures the waves' timing (uncorrected SPH's 2 % fast waves put a bar driven
+  // against a fixed end 7 % low at 12 us) rather than conservation; the L1 errors report that.
+  const bool free_ends =
+      s.left.kind == Boundary::Kind::free && s.right.kind == Boundary::Kind::free;
+  if (r.status == "completed" && exact_momentum && free_ends) {
     const double scale = std::max(std::abs(*exact_momentum), bodies_momentum);  // Pa s
     const double dp_exact = r.final.momentum - *exact_momentum;
     if (scale > 0 && std::abs(dp_exact) > kMomentumErrorWarning * scale) {

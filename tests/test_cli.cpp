@@ -718,6 +718,23 @@ method: {discretisation: sph, spacing: 2e-4, stabilisation: none}
   const auto flyer = write_file("flyer_momentum.yaml", kSmall);
   std::tie(r, j) = run(flyer.string(), "--set method.discretisation=sph");
   EXPECT_FALSE(warned(j)) << j["warnings"].dump();
+  // Held ends change the momentum: a bar driven at 10 m/s against a fixed end ends 7 % below
+  // the exact momentum on uncorrected SPH (its waves run 2 % fast), which is the waves'
+  // timing, not conservation: not warned.
+  const std::string driven = R"(scene: driven
+materials:
+  aluminium: {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: bar, material: aluminium, from: 0.0, to: 0.05}
+boundaries: {left: {velocity: 10}, right: fixed}
+end_time: 12e-6
+method: {discretisation: sph, spacing: 2.5e-4, stabilisation: fct}
+)";
+  const auto driven_file = write_file("driven_momentum.yaml", driven);
+  std::tie(r, j) = run(driven_file.string(), "");
+  EXPECT_LT(j["conservation"]["momentum_final"].get<double>(),
+            0.97 * j["conservation"]["exact_momentum_final"].get<double>());
+  EXPECT_FALSE(warned(j)) << j["warnings"].dump();
 }
 
 // Under nohup (SIGHUP ignored by the caller) a hang-up does not stop the run.
