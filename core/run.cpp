@@ -679,11 +679,12 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       {"kinetic_energy_final", r.final.kinetic_energy},
       {"strain_energy_final", r.final.strain_energy},
   };
-  std::optional<double> exact_momentum;  // Pa s, at the end of the run
+  std::optional<double> exact_momentum, exact_energy;  // Pa s, J/m^2, at the end of the run
   if (exact.exact) {
     try {
       const double p = exact.exact->momentum(integ.time()), e = exact.exact->energy(integ.time());
       exact_momentum = p;
+      exact_energy = e;
       j["conservation"]["exact_momentum_final"] = p;
       j["conservation"]["exact_energy_final"] = e;
     } catch (const ExactTooCostly& err) {
@@ -731,6 +732,19 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
         100 * de, s.method.integrator.name, format_number(s.method.integrator.cfl),
         s.method.discretisation, s.method.stabilisation.text(),
         format_number(100 * kEnergyGrowthWarning)));
+  }
+  // Where a boundary does work, against the exact solution's energy, which counts that work:
+  // uncorrected SPH on a bar driven from rest ended 1.5 % (with FCT) to 2.4 % (pure) above
+  // it, unwarned (outside sweep 6), where FD and FV end below it (dissipation).
+  if (r.status == "completed" && (does_work(s.left) || does_work(s.right)) && exact_energy &&
+      *exact_energy > 0 && r.final.energy() > (1 + kEnergyGrowthWarning) * *exact_energy) {
+    r.warnings.push_back(fmt::format(
+        "the total energy ends {:.3g} % above the exact solution's ({:.6g} against {:.6g} J/m^2, "
+        "which counts the work the driven boundaries do; summary.json conservation): the gain is "
+        "numerical ({} at cfl {} on {} with stabilisation {})",
+        100 * (r.final.energy() / *exact_energy - 1), r.final.energy(), *exact_energy,
+        s.method.integrator.name, format_number(s.method.integrator.cfl),
+        s.method.discretisation, s.method.stabilisation.text()));
   }
   // Momentum the scheme lost or made: the paper's SPH difference form (eq. 3) does not
   // conserve it, by 1e-4 to 1e-3 on the paper's flyer, but a sweep of unseen scenes

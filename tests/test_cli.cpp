@@ -675,6 +675,35 @@ method: {discretisation: sph, spacing: 5e-4, stabilisation: viscosity, integrato
   std::tie(r, j) = run("--set method.integrator.name=leapfrog --set 'boundaries.right={velocity: -5}'");
   EXPECT_GT(j["conservation"]["energy_relative_change"].get<double>(), 0.01);
   EXPECT_FALSE(warned(j)) << j["warnings"].dump();
+  // Beyond that work, it is (against the exact solution's energy, which counts it): pure,
+  // uncorrected SPH on a bar driven from rest ends 2.4 % above it (outside sweep 6), FD 1.4 %
+  // below (dissipation).
+  const std::string driven = R"(scene: driven
+materials:
+  aluminium: {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: bar, material: aluminium, from: 0.0, to: 0.05}
+boundaries: {left: {velocity: 10}, right: fixed}
+end_time: 12e-6
+method: {discretisation: sph, spacing: 2.5e-4, stabilisation: none}
+)";
+  const auto driven_file = write_file("driven_energy.yaml", driven);
+  const auto above_exact = [](const nlohmann::json& j) {
+    for (const auto& w : j["warnings"])
+      if (w.get<std::string>().find("above the exact solution's") != std::string::npos)
+        return true;
+    return false;
+  };
+  for (const char* d : {"sph", "fd"}) {
+    Result rd = fctlab("run '" + driven_file.string() + "' --set method.discretisation=" + d +
+                       " --out '" + out.string() + "'");
+    ASSERT_EQ(rd.status, 0) << rd.err;
+    const auto jd = nlohmann::json::parse(slurp(out / "summary.json"));
+    const auto& c = jd["conservation"];
+    const double gain = c["energy_final"].get<double>() / c["exact_energy_final"].get<double>() - 1;
+    EXPECT_EQ(above_exact(jd), gain > 0.01) << d << " " << gain << " " << jd["warnings"].dump();
+    EXPECT_EQ(above_exact(jd), std::string(d) == "sph") << d << " " << gain;
+  }
 }
 
 // A completed run whose final momentum is more than 1 % of the bodies' momenta off the exact
