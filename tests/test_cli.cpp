@@ -79,6 +79,17 @@ output: {times: [10e-6, 28e-6]}
 method: {discretisation: fd, spacing: 1e-3}
 )";
 
+/// An aluminium bar at rest driven at 10 m/s against a fixed end (boundary work, held ends).
+const std::string kDrivenBar = R"(scene: driven
+materials:
+  aluminium: {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: bar, material: aluminium, from: 0.0, to: 0.05}
+boundaries: {left: {velocity: 10}, right: fixed}
+end_time: 12e-6
+method: {discretisation: sph, spacing: 2.5e-4, stabilisation: none}
+)";
+
 }  // namespace
 
 TEST(Cli, CheckPrintsTheResolvedSceneAndItsComponents) {
@@ -678,16 +689,7 @@ method: {discretisation: sph, spacing: 5e-4, stabilisation: viscosity, integrato
   // Beyond that work, it is (against the exact solution's energy, which counts it): pure,
   // uncorrected SPH on a bar driven from rest ends 2.4 % above it (outside sweep 6), FD 1.4 %
   // below (dissipation).
-  const std::string driven = R"(scene: driven
-materials:
-  aluminium: {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
-bodies:
-  - {name: bar, material: aluminium, from: 0.0, to: 0.05}
-boundaries: {left: {velocity: 10}, right: fixed}
-end_time: 12e-6
-method: {discretisation: sph, spacing: 2.5e-4, stabilisation: none}
-)";
-  const auto driven_file = write_file("driven_energy.yaml", driven);
+  const auto driven_file = write_file("driven_energy.yaml", kDrivenBar);
   const auto above_exact = [](const nlohmann::json& j) {
     for (const auto& w : j["warnings"])
       if (w.get<std::string>().find("above the exact solution's") != std::string::npos)
@@ -750,17 +752,8 @@ method: {discretisation: sph, spacing: 2e-4, stabilisation: none}
   // Held ends change the momentum: a bar driven at 10 m/s against a fixed end ends 7 % below
   // the exact momentum on uncorrected SPH (its waves run 2 % fast), which is the waves'
   // timing, not conservation: not warned.
-  const std::string driven = R"(scene: driven
-materials:
-  aluminium: {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
-bodies:
-  - {name: bar, material: aluminium, from: 0.0, to: 0.05}
-boundaries: {left: {velocity: 10}, right: fixed}
-end_time: 12e-6
-method: {discretisation: sph, spacing: 2.5e-4, stabilisation: fct}
-)";
-  const auto driven_file = write_file("driven_momentum.yaml", driven);
-  std::tie(r, j) = run(driven_file.string(), "");
+  const auto driven_file = write_file("driven_momentum.yaml", kDrivenBar);
+  std::tie(r, j) = run(driven_file.string(), "--set method.stabilisation=fct");
   EXPECT_LT(j["conservation"]["momentum_final"].get<double>(),
             0.97 * j["conservation"]["exact_momentum_final"].get<double>());
   EXPECT_FALSE(warned(j)) << j["warnings"].dump();

@@ -92,16 +92,28 @@ TEST(EveryIntegratorOnTheFlyer, LandsOnTheOutputTimesAndAgreesWithItsOrder) {
   }
 }
 
-TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteWithFctThroughTheSeparation) {
-  // The flyer separates at about 6.8 us; the FV contact status is decided at step boundaries
-  // in the semi-discrete form too (fd/fv_godunov.hpp), so Newton's perturbed stage states no
-  // longer flip it (before that, every DIRK table failed to converge there with FCT).
+namespace {
+/// f(name) for every registered implicit integrator with a post-step hook (the ones that can
+/// run FCT and separable contact); returns how many.
+template <class F>
+int for_each_implicit_integrator(F f) {
   register_everything();
   int implicit = 0;
   for (const std::string& name : integrators().names()) {
     const auto props = make_integrator(name, 0.5)->properties();
     if (props.is_explicit || !props.post_step_hook) continue;
     ++implicit;
+    f(name);
+  }
+  return implicit;
+}
+}  // namespace
+
+TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteWithFctThroughTheSeparation) {
+  // The flyer separates at about 6.8 us; the FV contact status is decided at step boundaries
+  // in the semi-discrete form too (fd/fv_godunov.hpp), so Newton's perturbed stage states no
+  // longer flip it (before that, every DIRK table failed to converge there with FCT).
+  const int implicit = for_each_implicit_integrator([](const std::string& name) {
     std::vector<std::string> sets = {"method.spacing=1e-3", "output.times=[4e-6, 9e-6]",
                                      "end_time=9e-6", "method.discretisation=fv",
                                      "method.fv.time=semi_discrete", "method.stabilisation=fct",
@@ -109,7 +121,7 @@ TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteWithFctThroughThe
     Simulation sim = build_simulation(read_scene_file(kScene, sets));
     RunResult r = run_simulation(sim, RunOptions{"", true});
     EXPECT_EQ(r.status, "completed") << name << ": " << r.message;
-  }
+  });
   EXPECT_GE(implicit, 10);
 }
 
@@ -121,12 +133,7 @@ TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteThroughAGapClosin
   // form needs here for these tables: unfiltered, its limited reconstruction fails SDIRK_2_1_2's
   // Newton iteration on the touching scene too). The status is now decided on the initial
   // state too (fd/fv_godunov.cpp, initial_state); the errors are those of the touching scene.
-  register_everything();
-  int implicit = 0;
-  for (const std::string& name : integrators().names()) {
-    const auto props = make_integrator(name, 0.5)->properties();
-    if (props.is_explicit || !props.post_step_hook) continue;
-    ++implicit;
+  const int implicit = for_each_implicit_integrator([](const std::string& name) {
     const auto l1 = [&](const std::string& gap_sets) {
       std::vector<std::string> sets = {"method.spacing=1e-3", "output.times=[4e-6]",
                                        "end_time=4e-6", "method.discretisation=fv",
@@ -143,7 +150,7 @@ TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteThroughAGapClosin
                  "velocity: 50}"),
               1.1 * touching + 0.05)
         << name;
-  }
+  });
   EXPECT_GE(implicit, 10);
 }
 
