@@ -145,7 +145,8 @@ TEST(EveryIntegratorOnTheFlyer, ImplicitTablesRunFvSemiDiscreteThroughAGapClosin
       EXPECT_EQ(r.status, "completed") << name << " " << gap_sets << ": " << r.message;
       return r.errors.empty() ? INFINITY : r.errors[0].L1;  // velocity, m/s
     };
-    const double touching = l1("");
+    const double touching = l1("");  // (the gap moves the impact by 2e-11 s, 1e-3 of a step:
+                                     // 10 % + 0.05 m/s, 0.2 % of the 25 m/s jump, is margin)
     EXPECT_LT(l1("bodies.0={name: flyer, material: steel, from: -0.020000001, to: -1e-9, "
                  "velocity: 50}"),
               1.1 * touching + 0.05)
