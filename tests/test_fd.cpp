@@ -1244,7 +1244,7 @@ TEST(RunLoop, StepSizeCollapseEndsTheRun) {
 // SIGTERM waiting for ever (an outside sweep, 2026-12-18).
 TEST(RunLoop, AnInterruptInTheMiddleOfAStepEndsTheRunThere) {
   register_fd();
-  for (const std::string integrator :
+  for (const std::string& integrator :
        {std::string("{name: petsc, options: '-ts_type ssp -ts_ssp_type rks2 -ts_ssp_nstages 1000'}"),
         std::string("{name: ssprk3_sundials}")}) {
     SCOPED_TRACE(integrator);
