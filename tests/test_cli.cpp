@@ -690,8 +690,8 @@ method: {discretisation: sph, spacing: 5e-4, stabilisation: viscosity, integrato
   // uncorrected SPH on a bar driven from rest ends 2.4 % above it (outside sweep 6), FD 1.4 %
   // below (dissipation).
   const auto driven_file = write_file("driven_energy.yaml", kDrivenBar);
-  const auto above_exact = [](const nlohmann::json& j) {
-    for (const auto& w : j["warnings"])
+  const auto above_exact = [](const nlohmann::json& summary) {
+    for (const auto& w : summary["warnings"])
       if (w.get<std::string>().find("above the exact solution's") != std::string::npos)
         return true;
     return false;
