@@ -356,6 +356,10 @@ class PetscIntegrator final : public Integrator {
                           "loop's step budget"},
         {"-ts_exact_final_time", "every output time is reached exactly"},
         {"-ts_adapt_type", "steps are fixed unless adaptive: true"},
+        // They had replaced integrator.rtol / atol silently, resolved.yaml still showing the
+        // keys' values (outside sweep 8: 431 steps instead of 3669 at rtol 1e-6).
+        {"-ts_rtol", "the relative tolerance is method.integrator.rtol"},
+        {"-ts_atol", "the absolute tolerance is method.integrator.atol"},
     };
     for (const std::string& w : tokens(options_)) {
       for (const auto& [name, instead] : ours) {
@@ -383,7 +387,38 @@ class PetscIntegrator final : public Integrator {
       throw InputError(fmt::format("{}: unknown -ts_type '{}'; this PETSc has: {}", where_, buf,
                                    fmt::join(known, ", ")));
     }
+    const auto it = kUnsupportedTypes.find(buf);
+    if (it != kUnsupportedTypes.end()) {
+      throw InputError(fmt::format("{}: -ts_type {} cannot run here: {}", where_, buf, it->second));
+    }
   }
+  /// PETSc 3.18 TS types this adapter cannot drive (a first-order system u' = f(t, u) with a
+  /// matrix-free Jacobian, fixed or adaptive steps, every step's state read back), refused at
+  /// set-up (`fctlab check` too) instead of crashing or failing in the first step (outside
+  /// sweep 8: alpha2, mimex and discgrad ended in a segmentation fault in TSStep, exit 139).
+  inline static const std::map<std::string, std::string> kUnsupportedTypes = {
+      {"alpha2", "it integrates second-order systems u'' = f(t, u, u') (TSSetI2Function); "
+                 "-ts_type alpha is the first-order generalised-alpha method"},
+      {"mimex", "PETSc's implicit-midpoint IMEX type needs an IMEX splitting this adapter does "
+                "not provide (it crashed in its first step); -ts_type arkimex is the IMEX family"},
+      {"eimex", "the extrapolated IMEX method's implicit solve does not converge on this "
+                "adapter's functions (DIVERGED_NONLINEAR_SOLVE in the first step on the steel "
+                "flyer, bonded or separable, with or without viscosity or FCT); -ts_type "
+                "arkimex is the IMEX family"},
+      {"discgrad", "the discrete-gradient method needs the system's energy and its gradient "
+                   "(TSDiscGradSetFormulation)"},
+      {"basicsymplectic", "it needs the state split into positions and momenta "
+                          "(TSRHSSplitSetIS), which this adapter does not set up"},
+      {"mprk", "the multirate partitioned Runge-Kutta method needs fast and slow splits "
+               "(TSRHSSplitSetIS); the ARKODE integrator mri is the multirate method here"},
+      {"irk", "it needs an assembled Jacobian (MatKAIJ of an AIJ matrix); this adapter's "
+              "Jacobian is matrix-free"},
+      {"pseudo", "pseudo-transient continuation seeks a steady state, growing its own step "
+                 "whatever the fixed step says: not time-accurate"},
+      {"glle", "its own step and order control ignores the fixed step (616 steps where 79 were "
+               "set, then a non-finite state); -ts_type glee is the general linear family that "
+               "runs here"},
+  };
 
   /// Order and stages of RK from the tableau PETSc actually uses.
   void refine_properties() {

@@ -301,7 +301,24 @@ TEST(IntegratorErrors, BadNamesAndOptionsAreInputErrorsListingTheChoices) {
       {"-ts_type ssp -ts_ssp_nstages 0", "-ts_ssp_nstages 0 in", "from 1 to 1000"},
       {"-ts_type ssp -ts_ssp_nstages -5", "-ts_ssp_nstages -5 in", "from 1 to 1000"},
       {"-ts_type ssp -ts_ssp_nstages 1000000000", "-ts_ssp_nstages 1000000000 in",
-       "from 1 to 1000"}};
+       "from 1 to 1000"},
+      // The tolerances are the integrator's rtol and atol keys: the options had replaced them
+      // silently, resolved.yaml still naming the keys' values (outside sweep 8).
+      {"-ts_type rk -ts_rtol 1e-2", "option -ts_rtol of", "is set by fctlab"},
+      {"-ts_type rk -ts_atol 1e-2", "option -ts_atol of", "is set by fctlab"},
+      // Types this adapter cannot drive, refused at set-up (fctlab check too): alpha2, mimex
+      // and discgrad had crashed in TSStep (SIGSEGV, exit 139), basicsymplectic, mprk, irk
+      // and eimex failed in their first step (status 3 for a set-up error), pseudo ran
+      // time-inaccurate steps of its own and glle ignored the fixed step (outside sweep 8).
+      {"-ts_type alpha2", "-ts_type alpha2 cannot run here", "second-order systems"},
+      {"-ts_type mimex", "-ts_type mimex cannot run here", "arkimex"},
+      {"-ts_type eimex", "-ts_type eimex cannot run here", "arkimex"},
+      {"-ts_type discgrad", "-ts_type discgrad cannot run here", "gradient"},
+      {"-ts_type basicsymplectic", "-ts_type basicsymplectic cannot run here", "momenta"},
+      {"-ts_type mprk", "-ts_type mprk cannot run here", "splits"},
+      {"-ts_type irk", "-ts_type irk cannot run here", "Jacobian"},
+      {"-ts_type pseudo", "-ts_type pseudo cannot run here", "steady state"},
+      {"-ts_type glle", "-ts_type glle cannot run here", "fixed step"}};
   for (const auto& [bad, named, why] : refused) {
     SCOPED_TRACE(bad);
     try {
