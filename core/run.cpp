@@ -104,6 +104,11 @@ class RunObserver final : public StepObserver {
       ++checks_->calls;
     }
   }
+  /// The energy test at a stop of the run loop (each output time, the end): a blow-up in the
+  /// steps since the last of the every-16-steps tests, or in a run of fewer than 16 steps, had
+  /// ended "completed" (outside sweep 8: FD forward Euler, 15 steps, 8.1 x the exact energy,
+  /// status 0; one step more and it was status 3).
+  void check_stop(double t, long step, std::span<const double> y) { check_energy(t, step, y); }
   /// Times the per-step checks into `phase` (RunOptions::timers).
   void time_checks(PhaseTime* phase) { checks_ = phase; }
   /// Appended to the instability messages: what the user can change.
@@ -529,6 +534,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       const auto t0 = Clock::now();
       integ.advance_to(T, &observer);
       solve += std::chrono::duration<double>(Clock::now() - t0).count();
+      observer.check_stop(integ.time(), integ.stats().steps, integ.state());
       const bool is_output =
           std::find(s.output_times.begin(), s.output_times.end(), T) != s.output_times.end();
       if (!is_output) continue;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -868,6 +869,38 @@ TEST(Cli, UnstableRunStopsWithStatus3AndNamesWhereItFailed) {
   const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(j["status"], "failed");
   EXPECT_LT(j["reached_time"].get<double>(), 28e-6);
+}
+
+// The energy test runs every 16 steps, and at every stop of the run loop (each output time,
+// the end): FD under forward Euler (unstable at any Courant number) is at 8.1 times the exact
+// energy after 15 steps, and a run of 15 steps had ended "completed" (outside sweep 8), where
+// one of 16 was status 3.
+TEST(Cli, ABlowUpInTheStepsAfterTheLastEnergyTestIsStatus3) {
+  const double c = std::sqrt((222.5e9 + 4.0 / 3.0 * 85.3e9) / 7800);  // m/s
+  const double dt = 0.5 * 5e-4 / c;                                    // s, cfl 0.5
+  std::ostringstream end;
+  end.precision(17);
+  end << 15 * dt;
+  const auto scene = write_file("blowup_15.yaml", R"(scene: blowup_15
+materials:
+  steel: {model: linear_elastic, density: 7800, bulk_modulus: 222.5e9, shear_modulus: 85.3e9}
+bodies:
+  - {name: flyer,  material: steel, from: -0.01, to: 0.0, velocity: 50}
+  - {name: target, material: steel, from: 0.0,   to: 0.03}
+interfaces: separable
+end_time: )" + end.str() + R"(
+method:
+  discretisation: fd
+  spacing: 5e-4
+  integrator: {name: forward_euler, cfl: 0.5}
+)");
+  const fs::path out = scratch("blowup_15");
+  const Result r = fctlab("run '" + scene.string() + "' --quiet --out '" + out.string() + "'");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("instability detected"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("step 15"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["status"], "failed");
 }
 
 // A blow-up confined to a very light body (a gas layer on steel, unstable Heun-Euler) carries
