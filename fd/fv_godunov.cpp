@@ -823,6 +823,23 @@ void GodunovFv::check_state(double t, std::span<const double> y) const {
     const double ratio = 1.0 + y[nn + nc + j] / grid_.cell_M[j];  // J = 1 + eps, eps = sigma / M
     if (ratio < kMinLengthRatio) fail_length_ratio(grid_, "fv", j, ratio, t);
   }
+  // The cells' node positions (integrated from the interface velocities) as well: in a run
+  // gone unstable they can cross while the strain looks healthy (outside sweep 8: FV
+  // semi-discrete, backward Euler at cfl 4 with FCT on a 700 m/s impact, cell centres out of
+  // order, density 7880 kg/m^3, stresses 4x the exact range, status 0). Only checked once the
+  // strain test passed, so a compression beyond the model keeps its own message.
+  for (std::size_t j = 0; j < nc; ++j) {
+    const std::size_t i = grid_.left_node[j];
+    const double jx = (y[i + 1] - y[i]) / grid_.cell_dX[j];  // dx / dX of the nodes
+    if (!(jx < kMinLengthRatio)) continue;
+    const std::size_t body = static_cast<std::size_t>(grid_.cell_body[j]);
+    throw NumericalError(fmt::format(
+        "fv: cell {} of body '{}' (reference X = {:.6e} .. {:.6e} m) inverted at t = {:.6e} s: "
+        "its nodes' positions give J = dx / dX = {:.3e} while its strain gives {:.3e}: the "
+        "scheme has gone unstable (positions and strain no longer agree)",
+        j - grid_.bodies[body].cell_begin, grid_.body_names[body], grid_.node_X[i],
+        grid_.node_X[i + 1], t, jx, 1.0 + y[nn + nc + j] / grid_.cell_M[j]));
+  }
 }
 
 std::vector<ProfilePoint> GodunovFv::profile(std::span<const double> y) const {

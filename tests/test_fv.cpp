@@ -1014,6 +1014,33 @@ TEST(FvRunLoop, AnInvertedCellIsANumericalFailure) {
   EXPECT_NE(r.message.find("inverted"), std::string::npos) << r.message;
 }
 
+// The node positions are checked as well as the strain: an unstable FV run (semi-discrete,
+// backward Euler at cfl 4, FCT, a 700 m/s impact) had crossed a cell's nodes while its strain
+// looked healthy, and ended "completed" (outside sweep 8). A state whose cell has crossed
+// nodes and a sound strain is a numerical failure naming both; the same cell compressed to 1 %
+// (above the limit of 1e-3) passes.
+TEST(FvRunLoop, CrossedNodePositionsAreAFailureThoughTheStrainLooksSound) {
+  FvRun r({});
+  r.advance(5e-6);  // an impact under way: nodes moved, cells strained
+  std::vector<double> y(r.y().begin(), r.y().end());
+  EXPECT_NO_THROW(r.d->check_state(5e-6, y));
+  const fd::StaggeredGrid& g = r.fv->grid();
+  const std::size_t j = g.cells() / 2, i = g.left_node[j];
+  const double dX = g.cell_dX[j];
+  y[i + 1] = y[i] - 0.5 * dX;  // J = -0.5 from the positions; the strain untouched
+  try {
+    r.d->check_state(5e-6, y);
+    FAIL() << "crossed nodes passed";
+  } catch (const NumericalError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("inverted"), std::string::npos) << m;
+    EXPECT_NE(m.find("nodes' positions give J = dx / dX = -5.000e-01"), std::string::npos) << m;
+    EXPECT_NE(m.find("unstable"), std::string::npos) << m;
+  }
+  y[i + 1] = y[i] + 0.01 * dX;  // collapsed to 1 %: still above the limit of 1e-3
+  EXPECT_NO_THROW(r.d->check_state(5e-6, y));
+}
+
 TEST(FvRunLoop, FlyerSceneRunsAndReportsErrors) {
   register_fd();
   Simulation sim =
