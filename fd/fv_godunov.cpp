@@ -108,6 +108,20 @@ GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
                        "Runge-Kutta integrator (ssprk2, ssprk3)",
                        integ));
   }
+  if (fct_ && fct_->limiter == lim::FctLimiter::zalesak) {
+    // FV's Zalesak FCT takes its low- and high-order fluxes from the step itself (Godunov,
+    // Lax-Wendroff): the filter's coefficients and form are not used (outside sweep 8: set,
+    // they gave bitwise the same profiles, unwarned, and `check` listed them as read).
+    Params f = method.detached().child("fct", "");
+    for (const char* key : {"coefficients", "diffusion", "antidiffusion", "form"}) {
+      if (!f.has(key)) continue;
+      method.context()->warnings.push_back(fmt::format(
+          "{}: not used by FV's Zalesak FCT, whose low- and high-order fluxes are the step's "
+          "Godunov and Lax-Wendroff fluxes (the key sets the post-step filters boris_book and "
+          "widened, and FCT on FD and SPH)",
+          f.where(key)));
+    }
+  }
   if (fct_ && fct_->limiter == lim::FctLimiter::zalesak && time_ == Time::semi_discrete) {
     p.fail("time",
            "Zalesak's FCT (method.fct.limiter zalesak) limits the antidiffusive flux "

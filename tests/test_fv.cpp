@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -995,6 +996,34 @@ TEST(FvParams, PostStepFctFilterWarnsAboveItsGridScaleBound) {
   EXPECT_GT(vmax_after(mc_bad, 20e-6), 1e3);
   FvRun zalesak({"method.stabilisation=fct", "method.fct.limiter=zalesak", "method.integrator.cfl=1"});
   EXPECT_TRUE(zalesak.file.warnings().empty());
+}
+
+// FV's Zalesak FCT takes its two fluxes from the step (Godunov, Lax-Wendroff): the filter's
+// coefficients and form do nothing there, and setting them is warned about, key by key
+// (outside sweep 8: bitwise the same profiles, unwarned). Without them, no warning.
+TEST(FvFct, ZalesakWarnsAboutTheFilterKeysItDoesNotUse) {
+  const std::vector<std::string> base = {"method.stabilisation=fct", "method.fct.limiter=zalesak",
+                                         "method.integrator.cfl=0.8"};
+  FvRun plain(base);
+  EXPECT_TRUE(plain.file.warnings().empty());
+  std::vector<std::string> sets = base;
+  for (const char* k : {"method.fct.diffusion=0.02", "method.fct.antidiffusion=0.3",
+                        "method.fct.coefficients=lcpfct", "method.fct.form=explicit"}) {
+    sets.push_back(k);
+  }
+  FvRun with(sets);
+  const auto& w = with.file.warnings();
+  ASSERT_EQ(w.size(), 4u);
+  for (const char* k : {"method.fct.diffusion", "method.fct.antidiffusion",
+                        "method.fct.coefficients", "method.fct.form"}) {
+    const std::string expected = std::string(k) + ": not used by FV's Zalesak FCT";
+    EXPECT_TRUE(std::any_of(w.begin(), w.end(), [&](const std::string& m) {
+      return m.find(expected) != std::string::npos;
+    })) << k;
+  }
+  plain.advance(10e-6);
+  with.advance(10e-6);
+  EXPECT_EQ(std::memcmp(plain.y().data(), with.y().data(), plain.y().size() * sizeof(double)), 0);
 }
 
 // --------------------------------------------------------------------------------------------
