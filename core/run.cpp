@@ -24,10 +24,23 @@ namespace {
 
 std::atomic<bool> g_interrupt{false};  ///< ends the run in progress (a signal, a watchdog)
 std::atomic<bool> g_signalled{false};  ///< a signal arrived (InterruptScope)
+std::atomic<int> g_signal{0};          ///< the last one (for the run's message)
 int g_scope_depth = 0;                 ///< InterruptScopes alive (one thread: the run's)
-extern "C" void on_signal(int) {
+extern "C" void on_signal(int sig) {
+  g_signal.store(sig);
   g_signalled.store(true);
   g_interrupt.store(true);
+}
+/// "by SIGTERM" for the signals InterruptScope catches, "by signal N" otherwise; "" when the
+/// run was stopped without a signal (request_interrupt).
+std::string signal_words() {
+  if (!g_signalled.load()) return "";
+  switch (const int sig = g_signal.load()) {
+    case SIGINT: return " by SIGINT";
+    case SIGTERM: return " by SIGTERM";
+    case SIGHUP: return " by SIGHUP";
+    default: return fmt::format(" by signal {}", sig);
+  }
 }
 
 using Interrupted = StepInterrupted;  // (core/integrator.hpp)
@@ -568,7 +581,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     r.exit_status = kExitNumerical;
   } catch (const Interrupted&) {
     r.status = "interrupted";
-    r.message = fmt::format("interrupted by a signal at t = {:.6e} s", integ.time());
+    r.message = fmt::format("interrupted{} at t = {:.6e} s", signal_words(), integ.time());
     r.exit_status = kExitOther;
   } catch (const std::bad_alloc&) {
     // Ends the run like a failure, with its summary (it had been "std::bad_alloc" alone, no

@@ -561,6 +561,9 @@ TEST(Cli, InterruptedRunKeepsFinishedFilesAndSaysHowItEnded) {
     EXPECT_EQ(status, 1);
     const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
     EXPECT_EQ(j["status"], "interrupted");
+    EXPECT_NE(j["message"].get<std::string>().find("interrupted by SIG" + signal + " at t ="),
+              std::string::npos)
+        << j["message"];  // which signal (it had said "a signal"; outside sweep 8)
     EXPECT_LT(j["reached_time"].get<double>(), 28e-6);
     const std::string prof = slurp(out / "profiles.csv");
     EXPECT_NE(prof.find("\n1e-07,"), std::string::npos);
