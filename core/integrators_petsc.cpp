@@ -619,16 +619,28 @@ class PetscIntegrator final : public Integrator {
       const double t_new = reached(t, s.target_) ? s.target_ : t;
       Vec U = nullptr;
       TSGetSolution(ts, &U);
-      PetscScalar* u = nullptr;
-      VecGetArray(U, &u);
       const std::span<double> us(s.y_);  // the physical state, post-processed in place
-      s.to_physical(u, us);
+      {
+        const PetscScalar* ur = nullptr;
+        VecGetArrayRead(U, &ur);
+        s.to_physical(ur, us);
+        VecRestoreArrayRead(U, &ur);
+      }
       const bool watch = s.d_->needs_post_step();
       if (watch) std::copy(us.begin(), us.end(), s.scratch_.begin());
       s.d_->post_step(t_new, t_new - s.t_prev_, s.y_prev_, us);
       const bool changed = watch && !std::equal(us.begin(), us.end(), s.scratch_.begin());
-      if (changed || !s.scaled_) s.to_scaled(us, u);
-      VecRestoreArray(U, &u);
+      // The solution is written only when the post-step changed it (or the state is unscaled,
+      // the explicit types'): a write access (VecGetArray / VecRestoreArray) raises the Vec's
+      // state, and PETSc then restarts the method as after TSRestartStep. Taken every step,
+      // it had restarted -ts_type bdf every step (its BDF1 half step and BDF2 start: orders 2
+      // to 6 bitwise the same, first-order convergence; outside sweep 8).
+      if (changed || !s.scaled_) {
+        PetscScalar* u = nullptr;
+        VecGetArray(U, &u);
+        s.to_scaled(us, u);
+        VecRestoreArray(U, &u);
+      }
       if (changed) TSRestartStep(ts);
       PetscInt snes = 0, ksp = 0, rej = 0;
       s.read_counters(snes, ksp, rej);

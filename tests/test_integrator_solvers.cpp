@@ -96,6 +96,10 @@ TEST(PetscOptions, EveryKindOfTsTypeKeepsItsOrder) {
       {"-ts_type ssp -ts_ssp_type rks3", 3, false},  {"-ts_type euler", 1, false},
       {"-ts_type theta -ts_theta_theta 0.5", 2, false}, {"-ts_type cn", 2, false},
       {"-ts_type arkimex -ts_arkimex_type 3", 3, true},
+      // BDF2: the adapter had written the solution back after every step, which PETSc takes
+      // for a changed state and restarts the method (its BDF1 half step and BDF2 start every
+      // step): first order, and orders 2 to 6 bitwise the same (outside sweep 8).
+      {"-ts_type bdf -ts_bdf_order 2", 2, false},
   };
   for (const auto& c : cases) {
     const std::string yaml = fmt::format("{{options: '{}', rtol: 1.0e-10, atol: 1.0e-12}}", c.options);
