@@ -83,9 +83,8 @@ double to_number(const Params& p, const std::string& key, const std::string& s) 
 }
 
 std::string short_message(const std::string& m, std::size_t n = 160) {
-  std::string s = m;
-  std::replace(s.begin(), s.end(), '|', '/');
-  return s.size() > n ? s.substr(0, n - 3) + "..." : s;
+  const std::string s = m.size() > n ? m.substr(0, n - 3) + "..." : m;
+  return study::markdown_cell(s);  // (its '|' had become '/': "largest /velocity/")
 }
 std::string num3(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : "-"; }
 std::string pct(double v, int d = 2) { return std::isfinite(v) ? fmt::format("{:.{}f}", 100 * v, d) : "-"; }

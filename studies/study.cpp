@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 #include "core/errors.hpp"
 #include "core/output.hpp"
@@ -31,14 +32,17 @@ std::string study_table_csv(const std::vector<StudyRow>& rows) {
   std::string t =
       "label,title,discretisation,stabilisation,limiter,integrator,cfl,spacing,time,field,L1,"
       "L1_rel,L2,Linf,overshoot,undershoot,front_width,momentum_rel_change,energy_rel_change,"
-      "wall_seconds,steps,rhs_evals,status\n";
+      "wall_seconds,steps,rhs_evals,status,message\n";
   for (const auto& r : rows) {
+    // Every text field quoted where it needs it (a label "sph,wide" had shifted the row's
+    // columns by one; outside sweep 9).
     t += fmt::format("{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-                     "{:.6g},{:.6g},{:.6g},{},{},{}\n",
-                     r.label, csv_escape(r.title), r.discretisation, csv_escape(r.stabilisation),
-                     r.limiter, r.integrator, r.cfl, r.spacing, r.time, r.field, r.L1, r.L1_rel, r.L2,
-                     r.Linf, r.overshoot, r.undershoot, r.front_width, r.momentum_rel_change,
-                     r.energy_rel_change, r.wall_seconds, r.steps, r.rhs_evals, r.status);
+                     "{:.6g},{:.6g},{:.6g},{},{},{},{}\n",
+                     csv_escape(r.label), csv_escape(r.title), r.discretisation,
+                     csv_escape(r.stabilisation), r.limiter, r.integrator, r.cfl, r.spacing, r.time,
+                     r.field, r.L1, r.L1_rel, r.L2, r.Linf, r.overshoot, r.undershoot,
+                     r.front_width, r.momentum_rel_change, r.energy_rel_change, r.wall_seconds,
+                     r.steps, r.rhs_evals, r.status, csv_escape(r.message));
   }
   return t;
 }
@@ -48,14 +52,24 @@ std::string study_table_markdown(const std::vector<StudyRow>& rows) {
       "| run | t (us) | field | L1 (% of scale) | overshoot (%) | undershoot (%) | front width "
       "(dx) | momentum change | energy change | solve (s) | steps | status |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  // A number, or "-" where there is none (a run that ended before its first output time).
+  const auto num = [](double v, const char* format) {
+    return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string("-");
+  };
+  std::string failed;
   for (const auto& r : rows) {
-    t += fmt::format("| {} | {:.3g} | {} | {:.3f} | {:.2f} | {:.2f} | {} | {:.2e} | {:.2e} | {:.3f} | "
-                     "{} | {} |\n",
-                     r.title.empty() ? r.label : r.title, r.time * 1e6, r.field, 100 * r.L1_rel,
-                     100 * r.overshoot, 100 * r.undershoot,
-                     std::isfinite(r.front_width) ? fmt::format("{:.1f}", r.front_width) : "-",
-                     r.momentum_rel_change, r.energy_rel_change, r.wall_seconds, r.steps, r.status);
+    t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3f} | {} | {} |\n",
+                     study::markdown_cell(r.title.empty() ? r.label : r.title),
+                     num(r.time * 1e6, "{:.3g}"), r.field.empty() ? "-" : r.field,
+                     num(100 * r.L1_rel, "{:.3f}"), num(100 * r.overshoot, "{:.2f}"),
+                     num(100 * r.undershoot, "{:.2f}"), num(r.front_width, "{:.1f}"),
+                     num(r.momentum_rel_change, "{:.2e}"), num(r.energy_rel_change, "{:.2e}"),
+                     r.wall_seconds, r.steps, r.status);
+    if (!r.message.empty() && failed.find("`" + r.label + "`") == std::string::npos) {
+      failed += fmt::format("- `{}`: {}\n", r.label, study::markdown_cell(r.message));
+    }
   }
+  if (!failed.empty()) t += "\nRuns that did not complete:\n\n" + failed;
   return t;
 }
 
@@ -178,16 +192,32 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
       if (fct && fct["limiter"]) limiter = fct["limiter"].Scalar();
     }
     const double vscale = sc.velocity_scale();
+    // The run's columns, in every row of it; a run without errors (one that failed before
+    // its first output time) is one row of them, its errors "-" (it had shown no method, 0
+    // steps and no reason; outside sweep 9).
+    StudyRow run_row;
+    run_row.label = s.label;
+    run_row.title = s.title;
+    run_row.discretisation = sc.method.discretisation;
+    run_row.stabilisation = sc.method.stabilisation.text();
+    run_row.limiter = limiter;
+    run_row.integrator = sc.method.integrator.name;
+    run_row.cfl = sc.method.integrator.cfl;
+    run_row.spacing = sc.method.spacing;
+    run_row.wall_seconds = res.wall_seconds;
+    run_row.steps = res.stats.steps;
+    run_row.rhs_evals = res.stats.rhs_evals;
+    run_row.status = res.status;
+    if (res.status != "completed") run_row.message = res.message;
+    const auto conservation = [&](const char* key) {
+      const auto& c = res.summary["conservation"];
+      return c.contains(key) && c[key].is_number() ? c[key].get<double>()
+                                                   : std::numeric_limits<double>::quiet_NaN();
+    };
+    run_row.momentum_rel_change = conservation("momentum_relative_change");
+    run_row.energy_rel_change = conservation("energy_relative_change");
     for (const auto& e : res.errors) {
-      StudyRow row;
-      row.label = s.label;
-      row.title = s.title;
-      row.discretisation = sc.method.discretisation;
-      row.stabilisation = sc.method.stabilisation.text();
-      row.limiter = limiter;
-      row.integrator = sc.method.integrator.name;
-      row.cfl = sc.method.integrator.cfl;
-      row.spacing = sc.method.spacing;
+      StudyRow row = run_row;
       row.time = e.time;
       row.field = field_name(e.field);
       row.L1 = e.L1;
@@ -202,20 +232,15 @@ int run_runs_study(Params& root, const std::string& file, const StudyOptions& op
       row.overshoot = e.overshoot;
       row.undershoot = e.undershoot;
       row.front_width = e.front_width;
-      row.momentum_rel_change = res.summary["conservation"]["momentum_relative_change"].get<double>();
-      row.energy_rel_change = res.summary["conservation"]["energy_relative_change"].get<double>();
-      row.wall_seconds = res.wall_seconds;
-      row.steps = res.stats.steps;
-      row.rhs_evals = res.stats.rhs_evals;
-      row.status = res.status;
       rows.push_back(row);
     }
     if (res.errors.empty()) {
-      StudyRow row;
-      row.label = s.label;
-      row.title = s.title;
-      row.status = res.status;
-      rows.push_back(row);
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      for (double* v : {&run_row.time, &run_row.L1, &run_row.L1_rel, &run_row.L2, &run_row.Linf,
+                        &run_row.overshoot, &run_row.undershoot, &run_row.front_width}) {
+        *v = nan;
+      }
+      rows.push_back(run_row);
     }
   }
   write_atomic(fs::path(out_dir) / "table.csv", study_table_csv(rows));

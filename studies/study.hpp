@@ -33,6 +33,7 @@ struct StudyRow {
   double L1 = 0, L1_rel = 0, L2 = 0, Linf = 0, overshoot = 0, undershoot = 0, front_width = 0;
   double momentum_rel_change = 0, energy_rel_change = 0, wall_seconds = 0;
   long steps = 0, rhs_evals = 0;
+  std::string message;  ///< why the run did not complete (empty if it did)
 };
 
 /// How a study is run (the command line of `fctlab study`).

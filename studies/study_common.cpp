@@ -106,6 +106,19 @@ std::string csv_escape(const std::string& s) {
   return q + "\"";
 }
 
+std::string markdown_cell(const std::string& s) {
+  std::string t;
+  t.reserve(s.size());
+  for (char c : s) {
+    if (c == '|') {
+      t += "\\|";
+    } else {
+      t += (c == '\n' || c == '\r') ? ' ' : c;
+    }
+  }
+  return t;
+}
+
 std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : ""; }
 
 // ------------------------------------------------------------------------------------------

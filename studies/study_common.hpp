@@ -73,6 +73,8 @@ std::vector<Override> join_sets(std::initializer_list<std::vector<Override>> lis
 double transit_time(const Scene& s);
 
 std::string csv_escape(const std::string& s);
+/// `s` as the text of one Markdown table cell: every '|' escaped (\|), line breaks as spaces.
+std::string markdown_cell(const std::string& s);
 /// A number for CSV: 6 significant digits, empty for NaN.
 std::string csv_number(double v);
 

@@ -56,6 +56,44 @@ TEST(Study, PaperComparisonRunsSmallAndWritesItsTableAndFigures) {
   fs::remove_all(out);
 }
 
+// A runs study's table.csv quotes its text fields (a label "sph,wide" had shifted its row by a
+// column), table.md escapes a '|' of a title, and a run that failed before its first output
+// time keeps its method, steps and reason in both tables (it had shown empty columns, 0 steps
+// and no message; outside sweep 9).
+TEST(Study, RunsTableQuotesLabelsAndKeepsAFailedRunsMethodAndReason) {
+  const fs::path out = fs::temp_directory_path() / ("fctlab_study_quoting_" + std::to_string(::getpid()));
+  const fs::path f = out.string() + ".yaml";
+  const std::string scene = std::string(FCTLAB_SOURCE_DIR) + "/studies/scenes/flyer_impact.yaml";
+  std::ofstream(f) << "study: quoting\nscene: " << scene
+                   << "\nset: [method.discretisation=fd, method.spacing=1e-3, end_time=12e-6,"
+                      " 'output.times=[10e-6]']\nruns:\n"
+                      "  - {label: \"fd,wide\", title: \"FD | widened\", set: [method.stabilisation=fct]}\n"
+                      "  - {label: fd_fe, title: blows up, set: [method.integrator.name=forward_euler]}\n";
+  ASSERT_EQ(run("study '" + f.string() + "' --quiet --out '" + out.string() + "' >/dev/null 2>&1"), 0);
+  const auto rows = read_csv(out / "table.csv");
+  ASSERT_EQ(rows.size(), 3u);  // two fields of the first run, one row of the failed one
+  EXPECT_EQ(rows[0].at("label"), "fd,wide");
+  EXPECT_EQ(rows[0].at("title"), "FD | widened");
+  EXPECT_EQ(rows[0].at("discretisation"), "fd");
+  EXPECT_EQ(rows[0].at("status"), "completed");
+  EXPECT_EQ(rows[0].at("message"), "");
+  const auto& failed = rows[2];
+  EXPECT_EQ(failed.at("label"), "fd_fe");
+  EXPECT_EQ(failed.at("status"), "failed");
+  EXPECT_EQ(failed.at("discretisation"), "fd");
+  EXPECT_EQ(failed.at("integrator"), "forward_euler");
+  EXPECT_EQ(failed.at("spacing"), "0.001");
+  EXPECT_GT(std::stol(failed.at("steps")), 0);
+  EXPECT_NE(failed.at("message").find("instability detected"), std::string::npos) << failed.at("message");
+  std::ifstream md(out / "table.md");
+  const std::string table(std::istreambuf_iterator<char>(md), {});
+  EXPECT_NE(table.find("| FD \\| widened |"), std::string::npos) << table;
+  EXPECT_NE(table.find("Runs that did not complete:\n\n- `fd_fe`: instability detected"),
+            std::string::npos) << table;
+  fs::remove_all(out);
+  fs::remove(f);
+}
+
 TEST(Study, BadStudyFileIsStatus2) {
   const fs::path f = fs::temp_directory_path() / ("fctlab_bad_study_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(f) << "study: x\nscene: ../nope.yaml\nruns: [{label: a}]\n";
