@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -286,11 +287,31 @@ std::string report_markdown(const std::string& name, const std::string& descript
       md += fmt::format("Only SPH reaches L1 <= {} % within the spacings run. ",
                         fmt::join(only_sph, " %, "));
     }
-    if (sph_faster == 0 && only_sph.empty() && (!ratios.empty() || !only_meshed.empty())) {
+    // The most accurate run of each family, whatever the levels: the verdict below had said
+    // that meshed schemes reach accuracies SPH does not where SPH's best run (2.91 %) was more
+    // accurate than every meshed one (4.67 %), no level lying between them (outside sweep 9).
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    double best_meshed = kNone, best_sph = kNone;
+    for (const WpRow* w : ok) {
+      if (is_meshed(w->rec.discretisation)) best_meshed = std::min(best_meshed, w->rec.L1_rel);
+      if (w->rec.discretisation == "sph") best_sph = std::min(best_sph, w->rec.L1_rel);
+    }
+    const bool sph_most_accurate = best_sph < best_meshed;
+    if (sph_most_accurate && best_meshed < kNone && only_sph.empty()) {
+      md += fmt::format("SPH's most accurate run (L1 {} %) is more accurate than every meshed "
+                        "run (best {} %), at an error between the levels listed. ",
+                        pct(best_sph, 2), pct(best_meshed, 2));
+    }
+    if (sph_faster == 0 && only_sph.empty() && !sph_most_accurate &&
+        (!ratios.empty() || !only_meshed.empty())) {
       md += "So on this scene a user who only needs the 1-D wave should take a meshed scheme: it "
-            "is faster at every accuracy that SPH reaches here, and reaches accuracies that SPH "
-            "does not. SPH's case rests on what 1-D cannot show (large deformation, "
+            "is faster at every accuracy that SPH reaches here";
+      md += best_meshed < best_sph ? ", and reaches accuracies that SPH does not. " : ". ";
+      md += "SPH's case rests on what 1-D cannot show (large deformation, "
             "fragmentation, free surfaces without remeshing); these numbers are its cost here.";
+    } else if (sph_most_accurate && sph_faster == 0 && only_sph.empty()) {
+      md += "Where both reach an accuracy the meshed schemes are faster; only SPH reaches its "
+            "best accuracy here.";
     } else if (sph_faster > 0 || !only_sph.empty()) {
       md += fmt::format("SPH is the faster choice at {} of the shared levels{}; see the table for "
                         "which.",

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -118,6 +119,55 @@ TEST_F(WorkPrecision, ConvergenceRatesAreInTheExpectedBand) {
       EXPECT_LT(std::stod(r.at("rate")), 1.2) << m << " h = " << r.at("spacing");
     }
   }
+}
+
+// The report's verdict matches its numbers: on a copper flyer on aluminium at one spacing, SPH
+// with gradient correction and widened FCT (velocity L1 2.9 %) is more accurate than every FD
+// run (4.7 %) with no error level between them; the report had still said that the meshed
+// schemes reach accuracies SPH does not (outside sweep 9).
+TEST(WorkPrecisionReport, TheVerdictFollowsEachFamilysBestError) {
+  const fs::path dir = fs::temp_directory_path() / ("fctlab_test_wp_verdict_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "cu_al.yaml") << R"(scene: cu_al
+materials:
+  copper: {model: linear_elastic, density: 8930, bulk_modulus: 137e9, shear_modulus: 48e9}
+  alu: {model: linear_elastic, density: 2700, bulk_modulus: 76e9, shear_modulus: 26e9}
+bodies:
+  - {name: flyer, material: copper, from: -0.013, to: 0.0, velocity: 120}
+  - {name: target, material: alu, from: 0.0, to: 0.047}
+interfaces: separable
+end_time: 12e-6
+output: {times: [5e-6, 12e-6]}
+method: {discretisation: fd, spacing: 5e-4, integrator: {name: leapfrog, cfl: 0.5}}
+)";
+  std::ofstream(dir / "wp.yaml") << R"(study: verdict
+kind: work_precision
+scenes: [{label: cu_al, file: cu_al.yaml}]
+grid:
+  discretisations:
+    - fd
+    - {label: sph_gc, set: [method.discretisation=sph, method.sph.gradient_correction=true]}
+  stabilisations: [none, fct/widened]
+  integrators: [leapfrog]
+spacings: [5e-4]
+timing: {min_repeats: 1, max_repeats: 1, min_seconds: 0}
+)";
+  ASSERT_EQ(run("study '" + (dir / "wp.yaml").string() + "' --quiet --out '" + (dir / "out").string() +
+                "' >/dev/null 2>&1"),
+            0);
+  double best_meshed = 1e300, best_sph = 1e300;
+  for (const auto& r : read_csv(dir / "out" / "work_precision.csv")) {
+    if (r.at("status") != "completed") continue;
+    double& best = r.at("discretisation") == "sph" ? best_sph : best_meshed;
+    best = std::min(best, std::stod(r.at("L1_rel")));
+  }
+  ASSERT_LT(best_sph, best_meshed);  // the case this test is about
+  std::ifstream in(dir / "out" / "work_precision.md");
+  const std::string md(std::istreambuf_iterator<char>(in), {});
+  EXPECT_EQ(md.find("reaches accuracies that SPH does not"), std::string::npos) << md;
+  EXPECT_EQ(md.find("should take a meshed scheme"), std::string::npos) << md;
+  EXPECT_NE(md.find("SPH's most accurate run"), std::string::npos) << md;
+  fs::remove_all(dir);
 }
 
 TEST(WorkPrecisionInput, AnIntegratorNoCombinationAcceptsIsStatus2) {
