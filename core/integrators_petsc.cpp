@@ -416,8 +416,10 @@ class PetscIntegrator final : public Integrator {
       {"pseudo", "pseudo-transient continuation seeks a steady state, growing its own step "
                  "whatever the fixed step says: not time-accurate"},
       {"glle", "its own step and order control ignores the fixed step (616 steps where 79 were "
-               "set, then a non-finite state); -ts_type glee is the general linear family that "
-               "runs here"},
+               "set, then a non-finite state); -ts_type glee -ts_glee_type rk285ex is a general "
+               "linear method that runs here (glee's default, 35, has a spurious root outside the "
+               "unit circle on the imaginary axis: unstable on undamped waves at any Courant "
+               "number)"},
   };
 
   /// Order and stages of RK from the tableau PETSc actually uses.
