@@ -1501,9 +1501,20 @@ void SphDiscretisation::post_step(double t_new, double dt, std::span<const doubl
                                        "the run is unstable",
                                        x[nan], nan, t_new));
     }
+    // What crossed them, where it is not a blow-up: strong compression without viscosity
+    // (outside sweep 9: steel on steel from about 1500 m/s, strain 0.11, pure SPH; 2000 m/s with
+    // FCT; the interface particles pair up as the impact rings, then pass; gradient correction
+    // ran at 1500 but not 3000 m/s, Monaghan viscosity at 3000).
+    const std::string hint =
+        options_.viscosity
+            ? ""
+            : ": particles that close in faster than the scheme can push them apart (strong "
+              "compression, an impact at a good fraction of the wave speed) cross without "
+              "artificial viscosity (method.stabilisation with viscosity, Monaghan's, ran a "
+              "steel-on-steel impact at 3000 m/s where this form crossed from about 1500 m/s)";
     throw NumericalError(fmt::format(
-        "sph: particles {} and {} crossed at t = {:.6e} s (x = {:.9e} and {:.9e} m)", bad,
-        bad + 1, t_new, x[bad], x[bad + 1]));
+        "sph: particles {} and {} crossed at t = {:.6e} s (x = {:.9e} and {:.9e} m){}", bad,
+        bad + 1, t_new, x[bad], x[bad + 1], hint));
   }
   // 3. Contact state of separable interfaces.
   if (!contact_.interfaces().empty() &&

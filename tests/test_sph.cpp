@@ -236,6 +236,24 @@ TEST(Sph, PostStepNamesCrossedParticlesAndNonFinitePositions) {
     return std::string("no error");
   };
   EXPECT_NE(message(y[i + 2]).find("particles 40 and 41 crossed"), std::string::npos);
+  // Without artificial viscosity the message says what crosses particles and what stops it
+  // (outside sweep 9: steel on steel from about 1500 m/s); with it, it does not.
+  EXPECT_NE(message(y[i + 2]).find("without artificial viscosity"), std::string::npos);
+  auto viscous = build({"method.stabilisation=viscosity"});
+  {
+    std::vector<double> yv(viscous->d->size());
+    viscous->d->initial_state(yv);
+    std::vector<double> yv_new = yv;
+    yv_new[i] = yv[i + 2];
+    try {
+      viscous->d->post_step(1e-6, 1e-9, yv, yv_new);
+      ADD_FAILURE() << "crossed particles passed";
+    } catch (const NumericalError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("particles 40 and 41 crossed"), std::string::npos) << m;
+      EXPECT_EQ(m.find("without artificial viscosity"), std::string::npos) << m;
+    }
+  }
   const std::string nan = message(std::numeric_limits<double>::quiet_NaN());
   EXPECT_NE(nan.find("non-finite position (nan) of particle 40"), std::string::npos) << nan;
   EXPECT_EQ(message(y[i]), "no error");
