@@ -628,16 +628,17 @@ class PetscIntegrator final : public Integrator {
         s.to_physical(ur, us);
         VecRestoreArrayRead(U, &ur);
       }
-      const bool watch = s.d_->needs_post_step();
-      if (watch) std::copy(us.begin(), us.end(), s.scratch_.begin());
+      std::copy(us.begin(), us.end(), s.scratch_.begin());
       s.d_->post_step(t_new, t_new - s.t_prev_, s.y_prev_, us);
-      const bool changed = watch && !std::equal(us.begin(), us.end(), s.scratch_.begin());
-      // The solution is written only when the post-step changed it (or the state is unscaled,
-      // the explicit types'): a write access (VecGetArray / VecRestoreArray) raises the Vec's
-      // state, and PETSc then restarts the method as after TSRestartStep. Taken every step,
-      // it had restarted -ts_type bdf every step (its BDF1 half step and BDF2 start: orders 2
-      // to 6 bitwise the same, first-order convergence; outside sweep 8).
-      if (changed || !s.scaled_) {
+      const bool changed = !std::equal(us.begin(), us.end(), s.scratch_.begin());
+      // The solution is written only when the post-step changed it: a write access
+      // (VecGetArray / VecRestoreArray) raises the Vec's state, and PETSc then restarts the
+      // method as after TSRestartStep. Taken every step, it had restarted -ts_type bdf every
+      // step (its BDF1 half step and BDF2 start: orders 2 to 6 bitwise the same, first-order
+      // convergence; outside sweep 8) and cost the FSAL Runge-Kutta tables one right-hand side
+      // per step (rk 3bs: 4 instead of 3). Compared whatever needs_post_step() says (a copy of
+      // the state per step), so a post-step that changes the state is never lost.
+      if (changed) {
         PetscScalar* u = nullptr;
         VecGetArray(U, &u);
         s.to_scaled(us, u);

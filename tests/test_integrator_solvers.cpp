@@ -85,6 +85,19 @@ double order_between(const std::string& name, const std::string& yaml, double cf
 
 }  // namespace
 
+// A step whose post-step leaves the state alone is not written back: the write had raised
+// PETSc's solution state, restarting the method every step, and the FSAL table rk 3bs then
+// took 4 right-hand sides per step instead of 3 (and BDF restarted: the order test below).
+// The results are the same bits either way.
+TEST(PetscOptions, AnUnchangedStepIsNotWrittenBackSoFsalTablesReuseTheirLastStage) {
+  WaveGrid grid(64, 1.0, 0.0, false);
+  auto integ = build("petsc", 0.5, "{options: '-ts_type rk -ts_rk_type 3bs'}");
+  const Outcome r = run_pulse(*integ, grid, 0.5);
+  ASSERT_GT(r.stats.steps, 20);
+  // 4 for the first step, 3 for each after it.
+  EXPECT_EQ(r.stats.rhs_evals, 3 * r.stats.steps + 1) << r.stats.steps << " steps";
+}
+
 TEST(PetscOptions, EveryKindOfTsTypeKeepsItsOrder) {
   struct Case {
     std::string options;
