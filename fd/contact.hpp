@@ -109,8 +109,12 @@ class SeparableContact {
   /// (b) second half: overwrite the accelerations (m/s^2) of the pairs that move as one node.
   void apply(std::span<double> accel) const;
   /// (c) Merge every pair with g <= 0 but the released ones moving apart (above); returns
-  /// the number of pairs changed.
-  int enforce(std::span<double> x, std::span<double> v) const;
+  /// the number of pairs changed. With the cells' stresses `sigma` (Pa) and their constrained
+  /// moduli and reference lengths (cell_M, Pa; cell_dX, m), the two cells whose end node the
+  /// merge moves take the stress of that change of length, sigma += M (change of dx) / dX, so
+  /// that stress and strain still agree there (below).
+  int enforce(std::span<double> x, std::span<double> v, std::span<double> sigma = {},
+              std::span<const double> cell_M = {}, std::span<const double> cell_dX = {}) const;
   /// The scene's velocity scale (Scene::velocity_scale, m/s): a released pair moves apart in
   /// enforce() when v_R - v_L exceeds 1e-10 of it (round-off is about 1e-16 of it).
   void set_velocity_scale(double scale) { apart_speed_ = 1e-10 * scale; }

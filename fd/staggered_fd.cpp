@@ -600,7 +600,8 @@ void StaggeredFd::post_step(double, double dt, std::span<const double> y_old,
   }
   // 3. Contact: merge closed gaps and re-join contact pairs (fd/contact.hpp (c)).
   if (!contact_.empty()) {
-    contact_.enforce(y_new.subspan(0, nn), y_new.subspan(nn, nn));
+    contact_.enforce(y_new.subspan(0, nn), y_new.subspan(nn, nn),
+                     y_new.subspan(2 * nn, grid_.cells()), grid_.cell_M, grid_.cell_dX);
     contact_.update_status(y_new.subspan(0, nn), y_new.subspan(nn, nn),
                            [&](std::size_t j) { return effective_stress(y_new, j); });  // next step
   }

@@ -664,6 +664,32 @@ TEST(FdOperator, FusedLeapfrogHalvesGiveTheUnfusedBitsOnEveryIsa) {
   }
 }
 
+// The leapfrog keeps every cell's stress equal to M (dx/dX - 1) (x and sigma integrate the
+// same velocities); the merge of a closing gap moves the two end nodes, and the two cells
+// beside it take the strain of that move too. Before, their stress disagreed with their length
+// by about Z v cfl at every spacing (287 MPa of a 2.1 GPa impact), and the flyer's end cell
+// held a tension of 327 MPa after the bodies parted, where the exact stress is 0 (outside
+// sweep 10). Checked while closed and after the release, at two Courant numbers.
+TEST(FdContact, AClosedGapLeavesStressAndStrainInAgreement) {
+  for (const char* cfl : {"method.integrator.cfl=0.4", "method.integrator.cfl=0.9"}) {
+    FdRun r({"bodies.0.from=-0.0201", "bodies.0.to=-0.0001", cfl});
+    const fd::StaggeredGrid& g = r.fd->grid();
+    const std::size_t nn = g.nodes();
+    const double scale = 7800.0 * 6565.0 * 50.0;  // Z v of the impact, Pa
+    for (double t : {6e-6, 14e-6}) {  // closed at 2 us; released after about 8 us
+      r.advance(t);
+      const auto y = r.y();
+      double worst = 0;
+      for (std::size_t j = 0; j < g.cells(); ++j) {
+        const std::size_t i = g.left_node[j];
+        const double strain = (y[i + 1] - y[i]) / g.cell_dX[j] - 1.0;
+        worst = std::max(worst, std::abs(y[2 * nn + j] - g.cell_M[j] * strain));
+      }
+      EXPECT_LT(worst, 1e-8 * scale) << cfl << " at t = " << t;  // round-off: 1.2 Pa
+    }
+  }
+}
+
 TEST(FdContact, BodiesApartCloseAndImpact) {
   // The flyer starts 0.1 mm away: the gap closes at t = 1e-4 / 50 = 2 us (an inelastic merge
   // of the two end nodes in post_step), then the same impact as before follows, 2 us late.
