@@ -99,14 +99,18 @@ GodunovFv::GodunovFv(const Scene& scene, Params& method) : grid_(scene) {
 
   const std::string& integ = scene.method.integrator.name;
   if (time_ == Time::one_step && integ != "forward_euler") {
-    p.fail("time",
-           fmt::format("one_step (the default) is the wave-propagation update, a one-step method: "
-                       "its forward-Euler step is Godunov's and post_step adds the correction "
-                       "fluxes, so it runs only under integrator forward_euler, not '{}'. Set "
-                       "method.integrator.name=forward_euler, or method.fv.time=semi_discrete to "
-                       "run the semi-discrete form (Godunov flux + limited slopes) under a "
-                       "Runge-Kutta integrator (ssprk2, ssprk3)",
-                       integ));
+    const std::string why = fmt::format(
+        "one_step (the default) is the wave-propagation update, a one-step method: "
+        "its forward-Euler step is Godunov's and post_step adds the correction "
+        "fluxes, so it runs only under integrator forward_euler, not '{}'. Set "
+        "method.integrator.name=forward_euler, or method.fv.time=semi_discrete to "
+        "run the semi-discrete form (Godunov flux + limited slopes) under a "
+        "Runge-Kutta integrator (ssprk2, ssprk3)",
+        integ);
+    // At the line of the key the scene gives (the integrator's when the fv block is left
+    // out: the message had no line; outside sweep 10).
+    if (p.has("time")) p.fail("time", why);
+    method.fail("integrator", "with method.fv.time " + why);
   }
   if (fct_ && fct_->limiter == lim::FctLimiter::zalesak) {
     // FV's Zalesak FCT takes its low- and high-order fluxes from the step itself (Godunov,

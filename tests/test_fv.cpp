@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <regex>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -797,6 +798,11 @@ TEST(FvParams, BadInputIsAnInputErrorNamingTheKey) {
   EXPECT_NE(e.find("semi_discrete"), std::string::npos) << e;
   e = input_error({"method.integrator.name=ssprk3"});
   EXPECT_NE(e.find("method.fv.time"), std::string::npos) << e;
+  // At a line of the file: the integrator's, where the scene has no fv block (it had none;
+  // outside sweep 10), or the fv block's time key.
+  EXPECT_TRUE(std::regex_search(e, std::regex(R"(test_fv\.yaml:[0-9]+: method\.integrator: with )"
+                                              R"(method\.fv\.time one_step)")))
+      << e;
   // Zalesak needs the one-step fluxes.
   e = input_error({"method.fv.time=semi_discrete", "method.integrator.name=ssprk3",
                    "method.stabilisation=fct", "method.fct.limiter=zalesak"});
