@@ -206,8 +206,12 @@ int main(int argc, char** argv) {
   }
   // `check` and `list` print their whole result on stdout: a failed write (a full disk,
   // /dev/full) exited 0 with the output lost (the contract audit).
+  // A reader that took what it wanted and left (`fctlab list | head`) is no failure: EPIPE
+  // ends quietly with the command's own status, as a program killed by SIGPIPE would print
+  // nothing (it had exited 1 with "Broken pipe"; outside sweep 10).
   const auto stdout_written = [](int rc) {
     if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      if (errno == EPIPE) return rc;
       std::fprintf(stderr, "fctlab: error: writing to stdout failed: %s\n", std::strerror(errno));
       return rc == 0 ? kExitOther : rc;
     }

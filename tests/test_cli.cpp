@@ -204,6 +204,16 @@ TEST(Cli, LostOutputAndEmptyOutFolderAreErrors) {
     EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1) << args;
     EXPECT_NE(slurp(err).find("writing to stdout failed"), std::string::npos) << slurp(err);
   }
+  // A reader that leaves early (`| head`) is no lost output: status 0, nothing on stderr (it
+  // was status 1 with "Broken pipe"; outside sweep 10). `| true` has left before fctlab writes
+  // (with `| head` the outcome depends on which process runs first).
+  for (const std::string& args : {"check '" + kScene + "'", std::string("list")}) {
+    const std::string cmd = "bash -c \"'" + std::string(FCTLAB_EXE) + "' " + args + " 2>'" +
+                            err.string() + "' | true; exit \\${PIPESTATUS[0]}\"";
+    const int raw = std::system(cmd.c_str());
+    EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 0) << args;
+    EXPECT_EQ(slurp(err), "") << args;
+  }
   const Result r = fctlab("run '" + kScene + "' --out ''");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("--out: empty path"), std::string::npos) << r.err;
