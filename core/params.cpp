@@ -681,8 +681,9 @@ Params load_scene_string(const std::string& text, const std::string& name,
                             "'study' and 'kind'",
                             name)
               : fmt::format("{}: the scene is empty; expected a mapping with at least "
-                            "'materials', 'bodies' and 'output'",
-                            name));
+                            "'materials', 'bodies', 'end_time' or 'output.times', and "
+                            "'method.spacing'",
+                            name));  // (it had named 'output' as required; outside sweep 10)
   }
   if (!root.IsMap()) {
     throw InputError(fmt::format("{}: expected a mapping of keys at the top level, got {}", name,

@@ -344,6 +344,21 @@ TEST(Scene, MaterialsWhoseWaveSpeedIsOutOfRangeAreRefused) {
             "");
 }
 
+// An empty scene's message names what a scene needs, and no more: a scene of materials,
+// bodies, an end time and a spacing is complete (it had named 'output' as required and not
+// the spacing; outside sweep 10).
+TEST(Scene, AnEmptySceneNamesWhatASceneNeeds) {
+  const std::string m = error_of("");
+  EXPECT_NE(m.find("the scene is empty; expected a mapping with at least 'materials', 'bodies', "
+                   "'end_time' or 'output.times', and 'method.spacing'"),
+            std::string::npos)
+      << m;
+  EXPECT_EQ(error_of("materials: {steel: {model: linear_elastic, density: 7800, bulk_modulus: "
+                     "222.5e9, shear_modulus: 85.3e9}}\nbodies: [{name: a, material: steel, "
+                     "from: 0, to: 0.01}]\nend_time: 1e-6\nmethod: {spacing: 1e-3}\n"),
+            "");
+}
+
 TEST(Scene, ADirectoryGivenAsTheSceneIsNamedAsOne) {
   // It read as an empty file ("the scene is empty").
   try {
