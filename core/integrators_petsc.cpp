@@ -687,13 +687,15 @@ class PetscIntegrator final : public Integrator {
 
 void register_petsc_integrators(Registry<IntegratorFactory>& r) {
   r.add("petsc",
-        "PETSc TS by options string (options: \"-ts_type rk -ts_rk_type 3bs\"; any -ts_type; "
-        "implicit types Newton-Krylov with -snes_mf); FCT through TSSetPostStep",
+        "PETSc TS by options string (options: \"-ts_type rk -ts_rk_type 3bs\"; any -ts_type but "
+        "the nine it cannot drive, refused with the reason; implicit types Newton-Krylov with "
+        "-snes_mf); FCT through TSSetPostStep",
         [](Params& block, double cfl) -> std::unique_ptr<Integrator> {
           const std::string options = block.get<std::string>(
               "options", kDefaultOptions,
               "PETSc TS options, e.g. \"-ts_type ssp -ts_ssp_type rks3\" (any -ts_type of this "
-              "PETSc; implicit types get -snes_mf -ksp_type gmres -pc_type none unless set)");
+              "PETSc but alpha2, mimex, eimex, discgrad, basicsymplectic, mprk, irk, pseudo, "
+              "glle; implicit types get -snes_mf -ksp_type gmres -pc_type none unless set)");
           const SolverOptions o = read_solver_options(block, false);
           return std::make_unique<PetscIntegrator>(options, block.where("options"), cfl, o);
         });
