@@ -145,6 +145,37 @@ IntegratorProperties petsc_properties_from_options(const std::string& options) {
 
 namespace {
 
+/// PETSc 3.18 TS types this adapter cannot drive (a first-order system u' = f(t, u) with a
+/// matrix-free Jacobian, fixed or adaptive steps, every step's state read back), refused at
+/// set-up (`fctlab check` too) instead of crashing or failing in the first step (outside
+/// sweep 8: alpha2, mimex and discgrad ended in a segmentation fault in TSStep, exit 139).
+/// The registry's descriptions name them from here.
+const std::map<std::string, std::string> kUnsupportedTypes = {
+    {"alpha2", "it integrates second-order systems u'' = f(t, u, u') (TSSetI2Function); "
+               "-ts_type alpha is the first-order generalised-alpha method"},
+    {"mimex", "PETSc's implicit-midpoint IMEX type needs an IMEX splitting this adapter does "
+              "not provide (it crashed in its first step); -ts_type arkimex is the IMEX family"},
+    {"eimex", "the extrapolated IMEX method's implicit solve does not converge on this "
+              "adapter's functions (DIVERGED_NONLINEAR_SOLVE in the first step on the steel "
+              "flyer, bonded or separable, with or without viscosity or FCT); -ts_type "
+              "arkimex is the IMEX family"},
+    {"discgrad", "the discrete-gradient method needs the system's energy and its gradient "
+                 "(TSDiscGradSetFormulation)"},
+    {"basicsymplectic", "it needs the state split into positions and momenta "
+                        "(TSRHSSplitSetIS), which this adapter does not set up"},
+    {"mprk", "the multirate partitioned Runge-Kutta method needs fast and slow splits "
+             "(TSRHSSplitSetIS); the ARKODE integrator mri is the multirate method here"},
+    {"irk", "it needs an assembled Jacobian (MatKAIJ of an AIJ matrix); this adapter's "
+            "Jacobian is matrix-free"},
+    {"pseudo", "pseudo-transient continuation seeks a steady state, growing its own step "
+               "whatever the fixed step says: not time-accurate"},
+    {"glle", "its own step and order control ignores the fixed step (616 steps where 79 were "
+             "set, then a non-finite state); -ts_type glee -ts_glee_type rk285ex is a general "
+             "linear method that runs here (glee's default, 35, has a spurious root outside the "
+             "unit circle on the imaginary axis: unstable on undamped waves at any Courant "
+             "number)"},
+};
+
 class PetscIntegrator final : public Integrator {
  public:
   PetscIntegrator(std::string options, std::string where, double cfl, SolverOptions o)
@@ -392,35 +423,6 @@ class PetscIntegrator final : public Integrator {
       throw InputError(fmt::format("{}: -ts_type {} cannot run here: {}", where_, buf, it->second));
     }
   }
-  /// PETSc 3.18 TS types this adapter cannot drive (a first-order system u' = f(t, u) with a
-  /// matrix-free Jacobian, fixed or adaptive steps, every step's state read back), refused at
-  /// set-up (`fctlab check` too) instead of crashing or failing in the first step (outside
-  /// sweep 8: alpha2, mimex and discgrad ended in a segmentation fault in TSStep, exit 139).
-  inline static const std::map<std::string, std::string> kUnsupportedTypes = {
-      {"alpha2", "it integrates second-order systems u'' = f(t, u, u') (TSSetI2Function); "
-                 "-ts_type alpha is the first-order generalised-alpha method"},
-      {"mimex", "PETSc's implicit-midpoint IMEX type needs an IMEX splitting this adapter does "
-                "not provide (it crashed in its first step); -ts_type arkimex is the IMEX family"},
-      {"eimex", "the extrapolated IMEX method's implicit solve does not converge on this "
-                "adapter's functions (DIVERGED_NONLINEAR_SOLVE in the first step on the steel "
-                "flyer, bonded or separable, with or without viscosity or FCT); -ts_type "
-                "arkimex is the IMEX family"},
-      {"discgrad", "the discrete-gradient method needs the system's energy and its gradient "
-                   "(TSDiscGradSetFormulation)"},
-      {"basicsymplectic", "it needs the state split into positions and momenta "
-                          "(TSRHSSplitSetIS), which this adapter does not set up"},
-      {"mprk", "the multirate partitioned Runge-Kutta method needs fast and slow splits "
-               "(TSRHSSplitSetIS); the ARKODE integrator mri is the multirate method here"},
-      {"irk", "it needs an assembled Jacobian (MatKAIJ of an AIJ matrix); this adapter's "
-              "Jacobian is matrix-free"},
-      {"pseudo", "pseudo-transient continuation seeks a steady state, growing its own step "
-                 "whatever the fixed step says: not time-accurate"},
-      {"glle", "its own step and order control ignores the fixed step (616 steps where 79 were "
-               "set, then a non-finite state); -ts_type glee -ts_glee_type rk285ex is a general "
-               "linear method that runs here (glee's default, 35, has a spurious root outside the "
-               "unit circle on the imaginary axis: unstable on undamped waves at any Courant "
-               "number)"},
-  };
 
   /// Order and stages of RK from the tableau PETSc actually uses.
   void refine_properties() {
@@ -643,8 +645,8 @@ class PetscIntegrator final : public Integrator {
         VecGetArray(U, &u);
         s.to_scaled(us, u);
         VecRestoreArray(U, &u);
+        TSRestartStep(ts);
       }
-      if (changed) TSRestartStep(ts);
       PetscInt snes = 0, ksp = 0, rej = 0;
       s.read_counters(snes, ksp, rej);
       s.stats_.nonlinear_iterations += std::max<PetscInt>(0, snes - s.snes0_);
@@ -686,16 +688,19 @@ class PetscIntegrator final : public Integrator {
 }  // namespace
 
 void register_petsc_integrators(Registry<IntegratorFactory>& r) {
+  std::vector<std::string> refused;
+  for (const auto& [type, why] : kUnsupportedTypes) refused.push_back(type);
+  const std::string but = fmt::format("{}", fmt::join(refused, ", "));
   r.add("petsc",
-        "PETSc TS by options string (options: \"-ts_type rk -ts_rk_type 3bs\"; any -ts_type but "
-        "the nine it cannot drive, refused with the reason; implicit types Newton-Krylov with "
-        "-snes_mf); FCT through TSSetPostStep",
-        [](Params& block, double cfl) -> std::unique_ptr<Integrator> {
+        "PETSc TS by options string (options: \"-ts_type rk -ts_rk_type 3bs\"; any -ts_type but " +
+            but + ", refused with the reason; implicit types Newton-Krylov with -snes_mf); FCT "
+                  "through TSSetPostStep",
+        [but](Params& block, double cfl) -> std::unique_ptr<Integrator> {
           const std::string options = block.get<std::string>(
               "options", kDefaultOptions,
               "PETSc TS options, e.g. \"-ts_type ssp -ts_ssp_type rks3\" (any -ts_type of this "
-              "PETSc but alpha2, mimex, eimex, discgrad, basicsymplectic, mprk, irk, pseudo, "
-              "glle; implicit types get -snes_mf -ksp_type gmres -pc_type none unless set)");
+              "PETSc but " + but + "; implicit types get -snes_mf -ksp_type gmres -pc_type none "
+              "unless set)");
           const SolverOptions o = read_solver_options(block, false);
           return std::make_unique<PetscIntegrator>(options, block.where("options"), cfl, o);
         });

@@ -88,15 +88,13 @@ int SeparableContact::enforce(std::span<double> x, std::span<double> v, std::spa
       // integrate the same velocities): the merge's move of L and R changes the length of
       // L's and R's cells, so their stresses take that strain too (the stress rate of the
       // linear elastic model, d sigma/dt = M d(dx/dX)/dt, CONTRACT.md, applied to the jump;
-      // its leapfrog form is StaggeredFd::drift's). Without it, after a gap closed the two cells' stress
-      // disagreed with their length by about Z v cfl, at every spacing (287 MPa of 2.1 GPa,
-      // an aluminium flyer at 200 m/s on titanium at cfl 0.4), and after the bodies parted
-      // the flyer's end cell held 327 MPa of tension where the exact stress is 0 (outside
-      // sweep 10).
-      if (!sigma.empty()) {
-        sigma[p.left_cell] += cell_M[p.left_cell] * (xm - xl) / cell_dX[p.left_cell];     // Pa
-        sigma[p.right_cell] += cell_M[p.right_cell] * (xr - xm) / cell_dX[p.right_cell];  // Pa
-      }
+      // its leapfrog form is StaggeredFd::drift's). Without it, after a gap closed the two
+      // cells' stress disagreed with their length by about Z v cfl, at every spacing (287 MPa
+      // of 2.1 GPa, an aluminium flyer at 200 m/s on titanium at cfl 0.4), and after the
+      // bodies parted the flyer's end cell held 327 MPa of tension where the exact stress is
+      // 0 (outside sweep 10).
+      sigma[p.left_cell] += cell_M[p.left_cell] * (xm - xl) / cell_dX[p.left_cell];     // Pa
+      sigma[p.right_cell] += cell_M[p.right_cell] * (xr - xm) / cell_dX[p.right_cell];  // Pa
       xl = xm;
       xr = xm;
     }

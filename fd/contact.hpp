@@ -49,7 +49,8 @@
 //       a few ulps above 0), and left apart, its two free faces amplified that round-off at
 //       Courant number 1 (FdExactness.LeapfrogAtCourantOne...: 1e237 m/s).
 //       inelastically: v_L = v_R = the momentum average, x_L = x_R = the mass-weighted average
-//       position (momentum and centre of mass exact). This is where bodies that were apart come
+//       position (momentum and centre of mass exact), and the cells of L and R take the strain
+//       of that move in their stress. This is where bodies that were apart come
 //       into contact (the closing time is resolved to one step, the penetration is at most
 //       dt |v_L - v_R|), and it keeps FCT from separating bodies in contact.
 #include <cstddef>
@@ -109,12 +110,12 @@ class SeparableContact {
   /// (b) second half: overwrite the accelerations (m/s^2) of the pairs that move as one node.
   void apply(std::span<double> accel) const;
   /// (c) Merge every pair with g <= 0 but the released ones moving apart (above); returns
-  /// the number of pairs changed. With the cells' stresses `sigma` (Pa) and their constrained
-  /// moduli and reference lengths (cell_M, Pa; cell_dX, m), the two cells whose end node the
+  /// the number of pairs changed. `sigma` are the cells' stresses (Pa), cell_M and cell_dX
+  /// their constrained moduli (Pa) and reference lengths (m): the two cells whose end node the
   /// merge moves take the stress of that change of length, sigma += M (change of dx) / dX, so
-  /// that stress and strain still agree there (below).
-  int enforce(std::span<double> x, std::span<double> v, std::span<double> sigma = {},
-              std::span<const double> cell_M = {}, std::span<const double> cell_dX = {}) const;
+  /// that stress and strain still agree there.
+  int enforce(std::span<double> x, std::span<double> v, std::span<double> sigma,
+              std::span<const double> cell_M, std::span<const double> cell_dX) const;
   /// The scene's velocity scale (Scene::velocity_scale, m/s): a released pair moves apart in
   /// enforce() when v_R - v_L exceeds 1e-10 of it (round-off is about 1e-16 of it).
   void set_velocity_scale(double scale) { apart_speed_ = 1e-10 * scale; }

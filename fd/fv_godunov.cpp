@@ -837,8 +837,11 @@ void GodunovFv::post_step(double t_new, double dt, std::span<const double> y_old
 
 void GodunovFv::check_state(double t, std::span<const double> y) const {
   const std::size_t nn = grid_.nodes(), nc = grid_.cells();
+  const auto strain_ratio = [&](std::size_t j) {
+    return 1.0 + y[nn + nc + j] / grid_.cell_M[j];  // J = 1 + eps, eps = sigma / M
+  };
   for (std::size_t j = 0; j < nc; ++j) {
-    const double ratio = 1.0 + y[nn + nc + j] / grid_.cell_M[j];  // J = 1 + eps, eps = sigma / M
+    const double ratio = strain_ratio(j);
     if (ratio < kMinLengthRatio) fail_length_ratio(grid_, "fv", j, ratio, t);
   }
   // The cells' node positions (integrated from the interface velocities) as well: in a run
@@ -856,7 +859,7 @@ void GodunovFv::check_state(double t, std::span<const double> y) const {
         "its nodes' positions give J = dx / dX = {:.3e} while its strain gives {:.3e}: the "
         "scheme has gone unstable (positions and strain no longer agree)",
         j - grid_.bodies[body].cell_begin, grid_.body_names[body], grid_.node_X[i],
-        grid_.node_X[i + 1], t, jx, 1.0 + y[nn + nc + j] / grid_.cell_M[j]));
+        grid_.node_X[i + 1], t, jx, strain_ratio(j)));
   }
 }
 

@@ -57,6 +57,7 @@ std::string study_table_markdown(const std::vector<StudyRow>& rows) {
     return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string("-");
   };
   std::string failed;
+  const StudyRow* previous = nullptr;  // (a run's rows are consecutive)
   for (const auto& r : rows) {
     t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3f} | {} | {} |\n",
                      study::markdown_cell(r.title.empty() ? r.label : r.title),
@@ -65,9 +66,10 @@ std::string study_table_markdown(const std::vector<StudyRow>& rows) {
                      num(100 * r.undershoot, "{:.2f}"), num(r.front_width, "{:.1f}"),
                      num(r.momentum_rel_change, "{:.2e}"), num(r.energy_rel_change, "{:.2e}"),
                      r.wall_seconds, r.steps, r.status);
-    if (!r.message.empty() && failed.find("`" + r.label + "`") == std::string::npos) {
+    if (!r.message.empty() && !(previous && previous->label == r.label)) {
       failed += fmt::format("- `{}`: {}\n", r.label, study::markdown_cell(r.message));
     }
+    previous = &r;
   }
   if (!failed.empty()) t += "\nRuns that did not complete:\n\n" + failed;
   return t;
